@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.16)
+project(threedro VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the estimator is useless at -O0 speeds.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(THREEDRO_BUILD_TESTS "Build the unit and integration tests" ON)
+option(THREEDRO_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+# Debian ships OpenCVConfig.cmake only in the heavy libopencv-dev meta package; the three
+# component -dev packages suffice, so fall back to locating them directly.
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+if(NOT OpenCV_FOUND)
+  find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  foreach(_m core imgproc imgcodecs)
+    find_library(OPENCV_${_m}_LIB opencv_${_m} REQUIRED)
+    add_library(opencv_${_m} UNKNOWN IMPORTED)
+    set_target_properties(opencv_${_m} PROPERTIES IMPORTED_LOCATION ${OPENCV_${_m}_LIB}
+                          INTERFACE_INCLUDE_DIRECTORIES ${OPENCV_INCLUDE_DIR})
+  endforeach()
+endif()
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+# glog and gflags come in through Ceres' imported targets on Debian 12; find them explicitly too.
+find_package(gflags REQUIRED)
+find_library(GLOG_LIBRARY glog REQUIRED)
+
+set(THREEDRO_WARNINGS -Wall -Wextra)
+
+# Each module is one folder globbed into one static library, so adding a file needs no CMake edit.
+# threedro_add_module(<target> <folder> [DEPS ...])
+function(threedro_add_module target folder)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(_srcs)
+    add_library(${target} STATIC ${_srcs})
+    target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_options(${target} PRIVATE ${THREEDRO_WARNINGS})
+    target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${target} INTERFACE ${ARG_DEPS})
+  endif()
+endfunction()
+
+threedro_add_module(threedro_core core DEPS Eigen3::Eigen ${GLOG_LIBRARY} gflags Threads::Threads)
+threedro_add_module(threedro_io core/io DEPS threedro_core opencv_core opencv_imgcodecs)
+threedro_add_module(threedro_eval core/eval DEPS threedro_io)
+threedro_add_module(threedro_radar core/radar DEPS threedro_io opencv_core opencv_imgproc)
+threedro_add_module(threedro_sim core/sim DEPS threedro_io threedro_radar)
+threedro_add_module(threedro_factors factors DEPS threedro_radar Ceres::ceres)
+threedro_add_module(threedro_solvers solvers DEPS threedro_factors threedro_eval yaml-cpp)
+
+file(GLOB THREEDRO_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+add_executable(threedro ${THREEDRO_APP_SRCS})
+target_compile_options(threedro PRIVATE ${THREEDRO_WARNINGS})
+target_link_libraries(threedro PRIVATE threedro_solvers threedro_sim threedro_eval threedro_io
+                      threedro_core yaml-cpp gflags)
+target_compile_definitions(threedro PRIVATE
+  THREEDRO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  THREEDRO_VERSION="${PROJECT_VERSION}")
+
+if(THREEDRO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(THREEDRO_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,16 @@
+// Flags shared by several subcommands (gflags allows one definition per name per binary).
+// Command-specific flags are defined in that command's own file.
+#pragma once
+
+#include <gflags/gflags.h>
+
+DECLARE_string(out);
+DECLARE_string(sequence);
+DECLARE_string(config);
+DECLARE_string(gt);
+DECLARE_string(mode);
+DECLARE_string(csv);
+DECLARE_string(json);
+DECLARE_int32(threads);
+DECLARE_int32(seed);
+DECLARE_bool(progress);

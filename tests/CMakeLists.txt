@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module folder (tests/<module>/*.cpp), linked against that module.
+# Real data is read at run time from ../shared beside the project root (override: THREEDRO_SHARED).
+function(threedro_add_test_suite name folder)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(NOT _srcs)
+    return()
+  endif()
+  add_executable(${name} ${_srcs})
+  target_compile_options(${name} PRIVATE ${THREEDRO_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    THREEDRO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    THREEDRO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+threedro_add_test_suite(test_core core DEPS threedro_core)
+threedro_add_test_suite(test_io io DEPS threedro_io)
+threedro_add_test_suite(test_eval eval DEPS threedro_eval)
+threedro_add_test_suite(test_radar radar DEPS threedro_radar)
+threedro_add_test_suite(test_sim sim DEPS threedro_sim threedro_eval)
+threedro_add_test_suite(test_factors factors DEPS threedro_factors)
+threedro_add_test_suite(test_solvers solvers DEPS threedro_solvers threedro_sim)
+# End-to-end tests drive the built binary.
+threedro_add_test_suite(test_apps apps DEPS threedro_solvers threedro_sim threedro_eval)
+if(TARGET test_apps)
+  add_dependencies(test_apps threedro)
+  target_compile_definitions(test_apps PRIVATE THREEDRO_BIN="$<TARGET_FILE:threedro>")
+endif()

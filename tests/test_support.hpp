@@ -1,0 +1,53 @@
+// Helpers shared by all test suites: where the real data lives, and temporary folders.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+
+namespace threedro::testing {
+
+// The read-only shared folder with real data: $THREEDRO_SHARED, else ../shared beside the root.
+inline std::filesystem::path SharedDir() {
+  if (const char* env = std::getenv("THREEDRO_SHARED")) return env;
+  return std::filesystem::path(THREEDRO_SOURCE_DIR) / ".." / "shared";
+}
+
+inline std::filesystem::path SharedData(const std::string& rel) {
+  return SharedDir() / "data" / rel;
+}
+
+// A fresh, empty temporary folder, removed when the object goes out of scope.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("threedro_test_" + std::to_string(rd()) + "_" + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace threedro::testing
+
+// Skips the current test with a clear message when a real-data file is absent.
+#define THREEDRO_REQUIRE_SHARED(path)                                                         \
+  do {                                                                                        \
+    if (!std::filesystem::exists(path)) {                                                     \
+      GTEST_SKIP() << "real data not found at " << (path)                                     \
+                   << " (expected ../shared beside the project root, or set THREEDRO_SHARED)"; \
+    }                                                                                         \
+  } while (0)
