@@ -1,0 +1,68 @@
+// A Boreas / Boreas-RT sequence folder: discovers the radar scans in time order and serves
+// scans (decoded lazily, one at a time, so memory stays flat), IMU samples, ground truth and
+// calibration.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/io/radar_png.hpp"
+#include "core/types.hpp"
+
+namespace threedro::core {
+
+struct Calibration {
+  Matrix4d T_radar_lidar = Matrix4d::Identity();
+  Matrix4d T_applanix_lidar = Matrix4d::Identity();
+  Matrix4d T_applanix_dmu = Matrix4d::Identity();
+  // Derived: T_radar_dmu = T_radar_lidar * inv(T_applanix_lidar) * T_applanix_dmu.
+  Matrix4d T_radar_dmu() const;
+};
+
+struct SequenceOptions {
+  RadarPngOptions radar;
+  // IMU source: "dmu" (imu/dmu_imu.csv, Boreas-RT), "applanix" (applanix/imu.csv), or "auto"
+  // (dmu when present, else applanix).
+  std::string imu_source = "auto";
+  bool require_calibration = false;  // throw when calib/ files are missing
+};
+
+class Sequence {
+ public:
+  // Throws DataError when the folder or its radar/ folder is missing or holds no scan.
+  static Sequence Open(const std::string& dir, const SequenceOptions& options = {});
+
+  const std::string& name() const { return name_; }  // folder name, e.g. boreas-2024-12-03-12-54
+  const std::string& dir() const { return dir_; }
+
+  size_t num_scans() const { return scan_stamps_us_.size(); }
+  Time_us scan_stamp_us(size_t i) const { return scan_stamps_us_.at(i); }
+  const std::string& scan_path(size_t i) const { return scan_paths_.at(i); }
+  RadarScan LoadScan(size_t i) const;
+
+  bool has_imu() const { return !imu_.empty(); }
+  const std::vector<ImuSample>& imu() const { return imu_; }
+  // Samples with t0 <= t <= t1 plus the one just before t0 and just after t1 (for interpolation).
+  std::vector<ImuSample> ImuBetween(Time_us t0_us, Time_us t1_us) const;
+
+  bool has_ground_truth() const { return !ground_truth_.empty(); }
+  const std::vector<GroundTruthPose>& ground_truth() const { return ground_truth_; }
+  // The ground-truth row with exactly this time, if any.
+  std::optional<GroundTruthPose> GroundTruthAt(Time_us t_us) const;
+
+  bool has_calibration() const { return has_calibration_; }
+  const Calibration& calibration() const { return calibration_; }
+
+ private:
+  std::string dir_, name_;
+  SequenceOptions options_;
+  std::vector<Time_us> scan_stamps_us_;
+  std::vector<std::string> scan_paths_;
+  std::vector<ImuSample> imu_;
+  std::vector<GroundTruthPose> ground_truth_;
+  Calibration calibration_;
+  bool has_calibration_ = false;
+};
+
+}  // namespace threedro::core
