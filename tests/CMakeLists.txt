@@ -26,6 +26,9 @@ threedro_add_test_suite(test_radar radar DEPS threedro_radar)
 threedro_add_test_suite(test_sim sim DEPS threedro_sim threedro_eval)
 threedro_add_test_suite(test_factors factors DEPS threedro_factors)
 threedro_add_test_suite(test_solvers solvers DEPS threedro_solvers threedro_sim)
+# End-to-end DRO (velocity) and 3DRO (SE(3), kappa) tests on simulated and real data.
+threedro_add_test_suite(test_dro dro DEPS threedro_solvers threedro_sim threedro_eval)
+threedro_add_test_suite(test_threedro threedro DEPS threedro_solvers threedro_sim threedro_eval)
 # End-to-end tests drive the built binary.
 threedro_add_test_suite(test_apps apps DEPS threedro_solvers threedro_sim threedro_eval)
 if(TARGET test_apps)
