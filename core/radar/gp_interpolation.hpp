@@ -1,0 +1,62 @@
+// Gaussian-process interpolation of one chirp's azimuths onto every azimuth of the scan.
+//
+// A Doppler radar alternates up- and down-chirps by azimuth, so each chirp image holds every
+// other row. With a squared-exponential kernel of fixed length scales (in rows of the full scan
+// and in range bins), fixed noise and a fixed neighbourhood on a regular grid, the GP posterior
+// mean at a row is a fixed linear filter of its neighbours: one stencil for rows measured by the
+// chirp ("smooth": neighbours at row offsets -2, 0, +2) and one for the rows in between
+// ("interp": row offsets -1, +1). Both stencils are computed once, then applied as filters.
+#pragma once
+
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace threedro::core {
+
+struct GpConfig {
+  double length_scale_rows = 2.0;  // along azimuth, in rows of the full scan
+  double length_scale_bins = 4.0;  // along range, in bins
+  double noise = 0.6;  // measurement noise std (added as noise^2 to the kernel diagonal)
+  // Neighbourhood half-widths: rows [-half_rows, half_rows], bins [-half_bins, half_bins].
+  // The DRO reference uses the length scales (truncated): 2 rows x 4 bins.
+  int half_rows = 2;
+  int half_bins = 4;
+};
+
+// Posterior-mean weights of the GP on its regular neighbourhood.
+struct GpStencil {
+  std::vector<int> row_offsets;  // offsets in rows of the full scan
+  int half_bins = 0;
+  // weights[r * (2 * half_bins + 1) + (b + half_bins)] for row_offsets[r], bin offset b.
+  std::vector<float> weights;
+
+  int width() const { return 2 * half_bins + 1; }
+  float weight(int r, int b) const { return weights[r * width() + b + half_bins]; }
+};
+
+class GpChirpInterpolator {
+ public:
+  explicit GpChirpInterpolator(const GpConfig& config = {});
+
+  const GpStencil& smooth_stencil() const { return smooth_; }  // at rows of the chirp
+  const GpStencil& interp_stencil() const { return interp_; }  // at rows between them
+
+  // Interpolates the chirp whose rows are those of `in` with row % 2 == parity onto all rows of
+  // `out` (resized to in's size), over bins [bin_begin, bin_end). `mean` is subtracted from every
+  // input sample first. Samples outside the rows of the scan or outside [bin_begin, bin_end) count
+  // as zero (after the mean subtraction); bins outside the window are set to 0 in `out`.
+  void Interpolate(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
+                   MatrixXfRow* out) const;
+
+ private:
+  GpConfig config_;
+  GpStencil smooth_;
+  GpStencil interp_;
+};
+
+// The posterior-mean stencil of a GP with the config's kernel whose training points are the grid
+// {row_offsets} x [-half_bins, half_bins], predicting at offset (0, 0). Exposed for tests.
+GpStencil ComputeGpStencil(const GpConfig& config, const std::vector<int>& row_offsets);
+
+}  // namespace threedro::core

@@ -1,0 +1,114 @@
+// Doppler velocity factor: the up- and down-chirp images of one scan see every static target at
+// ranges that differ by 2 * beta * |rdot|, rdot = -(cos a vx + sin a vy). In bins,
+//   b_down - b_up = shift_i(v) = 2 * beta * (cos a_i vx + sin a_i vy) / resolution
+// (derivation: docs/conventions.md). The score correlates the down image with the up image
+// shifted back by that amount, per azimuth i and bin b:
+//   S(v) = sum_{i,b: down(i,b) != 0} (down(i,b) * up_i(b - shift_i(v)))^power,
+// with up_i linearly interpolated along range (0 outside the image) and power = 3 as in DRO.
+// Everything that does not depend on v is precomputed, and for each row the sum is expanded as a
+// polynomial in the interpolation fraction, so an evaluation costs O(pixels) in doubles plus
+// O(rows) in the scalar type T.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/radar/preprocess.hpp"
+
+namespace threedro::factors {
+
+// The value of a double or of a ceres::Jet (its scalar part), to pick interpolation cells.
+inline double ScalarPart(double x) { return x; }
+template <typename T, int N>
+double ScalarPart(const ceres::Jet<T, N>& x) {
+  return ScalarPart(x.a);
+}
+
+struct DopplerFactorConfig {
+  int power = 3;  // exponent of the per-pixel product, 1..4 (DRO: 3)
+  // Range of the down-image pixels used (also bounded by the preprocessed window).
+  double min_range_m = 4.0;
+  double max_range_m = 200.0;
+  // Optional lateral Doppler velocity bias of the DRO reference: the shift is computed from
+  // (vx, vy + b) when vx > 3 m/s, else from (vx, vy + vx * b / 3). 0 disables it.
+  double vy_bias_mps = 0.0;
+};
+
+class DopplerFactor {
+ public:
+  // Throws std::invalid_argument when the scan has no Doppler images or power is out of range.
+  explicit DopplerFactor(const core::PreprocessedScan& scan,
+                         const DopplerFactorConfig& config = {});
+
+  // The score at planar body velocity v = (vx, vy) [m/s] in the radar frame. T: double or Jet.
+  template <typename T>
+  T Score(const T* v_mps) const;
+
+  double Score(const Eigen::Vector2d& v_mps) const { return Score(v_mps.data()); }
+
+  int num_pixels() const { return static_cast<int>(bins_.size()); }
+  int num_rows() const { return static_cast<int>(rows_.size()); }
+  const DopplerFactorConfig& config() const { return config_; }
+
+ private:
+  struct Row {
+    double gx, gy;        // shift_bins = gx * vx + gy * vy
+    int pixel_begin = 0;  // into bins_ / weights_
+    int pixel_end = 0;
+    int image_row = 0;
+  };
+  // Coefficients c[k] of sum_p (psi_p * (A_p + f * B_p))^power = sum_k c[k] f^k for row r
+  // at integer shift n (A_p = up(b_p + n), B_p = up(b_p + n + 1) - A_p).
+  void RowPolynomial(const Row& row, int n, double* c) const;
+
+  DopplerFactorConfig config_;
+  int num_cols_ = 0;
+  std::vector<Row> rows_;
+  std::vector<int> bins_;        // bin of each used down-image pixel
+  std::vector<double> weights_;  // psi^power of each pixel
+  core::MatrixXfRow up_;         // copy of the up image
+  std::vector<double> binomial_;
+};
+
+template <typename T>
+T DopplerFactor::Score(const T* v_mps) const {
+  using std::floor;
+  T vx = v_mps[0];
+  T vy = v_mps[1];
+  if (config_.vy_bias_mps != 0.0) {
+    vy = (vx > T(3.0)) ? vy + T(config_.vy_bias_mps) : vy + vx * T(config_.vy_bias_mps / 3.0);
+  }
+  T score = T(0.0);
+  double c[5];
+  for (const Row& row : rows_) {
+    const T shift = row.gx * vx + row.gy * vy;  // bins
+    // Sample up at b - shift = b + n + f with integer n and f in [0, 1).
+    const double minus_shift = -ScalarPart(shift);
+    const double n_d = floor(minus_shift);
+    const T f = -shift - T(n_d);
+    RowPolynomial(row, static_cast<int>(n_d), c);
+    T poly = T(c[config_.power]);
+    for (int k = config_.power - 1; k >= 0; --k) poly = poly * f + T(c[k]);
+    score += poly;
+  }
+  return score;
+}
+
+// cost = -weight * score, for ceres::AutoDiffFirstOrderFunction<DopplerCostFunctor, 2>.
+struct DopplerCostFunctor {
+  const DopplerFactor* factor;
+  double weight = 1.0;
+  template <typename T>
+  bool operator()(const T* v_mps, T* cost) const {
+    cost[0] = -weight * factor->Score(v_mps);
+    return true;
+  }
+};
+
+// A FirstOrderFunction of v (2 parameters) returning -weight * score; `factor` must outlive it.
+ceres::FirstOrderFunction* MakeDopplerFirstOrderFunction(const DopplerFactor* factor,
+                                                         double weight = 1.0);
+
+}  // namespace threedro::factors
