@@ -5,7 +5,9 @@
 //   bytes 11.. range bins, power = byte / 255
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/types.hpp"
 
@@ -24,12 +26,12 @@ inline constexpr Time_us kResolutionChangeTime_us = 1632182400LL * 1000000LL;
 enum class Byte10Mode { kAuto, kChirp, kValid };
 
 struct RadarPngOptions {
-  double resolution_m = 0.0;                 // <= 0: decide from the time and bin count
-  double range_offset_m = 0.0;               // used only when override_range_offset
-  bool override_range_offset = false;        // default offset: Boreas-RT -0.31 m, else 0
-  Byte10Mode byte10 = Byte10Mode::kAuto;     // auto: alternating 0/255 means chirp
+  double resolution_m = 0.0;              // <= 0: decide from the time and bin count
+  double range_offset_m = 0.0;            // used only when override_range_offset
+  bool override_range_offset = false;     // default: Oxford (3768 bins) 0, else -0.31 m
+  Byte10Mode byte10 = Byte10Mode::kAuto;  // auto: alternating 0/255 means chirp
   int encoder_size = kNavtechEncoderSize;
-  bool require_increasing = true;            // azimuth times and encoders strictly increasing
+  bool require_increasing = true;  // azimuth times and encoders strictly increasing
 };
 
 // Reads and validates one scan. The scan time is taken from the file name (<t_us>.png) when
@@ -46,5 +48,18 @@ void WriteRadarPng(const std::string& path, const RadarScan& scan);
 
 // Resolution by acquisition time and bin count (Oxford: 3768 bins at 0.0438 m).
 double DefaultRangeResolution_m(Time_us t_us, int num_bins);
+
+// Range offset by bin count: 0 for Oxford (3768 bins), else the Navtech offset -0.31 m that the
+// Boreas and Boreas-RT documentation give for all their radar data (docs/conventions.md).
+double DefaultRangeOffset_m(int num_bins);
+
+// Byte 10 meaning from the bytes themselves: kChirp when every row holds 0 or 255, both occur,
+// and at least 90 % of consecutive rows differ (two chirp directions alternate by azimuth);
+// kValid otherwise (valid flags are nearly all 255).
+RadarByte10 DetectByte10(const std::vector<std::uint8_t>& byte10);
+
+// Time from a file name `<digits>.<ext>` (16 digits: microseconds; more than 17: nanoseconds,
+// floored to microseconds); nullopt when the stem is not all digits.
+std::optional<Time_us> TimeFromFileName(const std::string& path);
 
 }  // namespace threedro::core

@@ -1,0 +1,223 @@
+#include "core/io/radar_png.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+
+namespace threedro::core {
+namespace {
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+// Fraction of consecutive rows whose byte 10 must differ for the scan to count as alternating.
+constexpr double kAlternatingFraction = 0.9;
+
+// Little-endian regardless of the host.
+std::int64_t ReadInt64Le(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  for (int k = 7; k >= 0; --k) v = (v << 8) | p[k];
+  return static_cast<std::int64_t>(v);
+}
+
+std::uint16_t ReadUint16Le(const std::uint8_t* p) {
+  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+}
+
+void WriteInt64Le(std::int64_t value, std::uint8_t* p) {
+  auto v = static_cast<std::uint64_t>(value);
+  for (int k = 0; k < 8; ++k, v >>= 8) p[k] = static_cast<std::uint8_t>(v & 0xff);
+}
+
+std::string Row(int i) { return "azimuth row " + std::to_string(i) + ": "; }
+
+}  // namespace
+
+double DefaultRangeResolution_m(Time_us t_us, int num_bins) {
+  if (num_bins == kOxfordBins) return kResolutionOxford_m;
+  // The devkit switches strictly after the change time.
+  return t_us > kResolutionChangeTime_us ? kResolutionBoreasRt_m : kResolutionOldBoreas_m;
+}
+
+double DefaultRangeOffset_m(int num_bins) {
+  return num_bins == kOxfordBins ? 0.0 : kBoreasRtRangeOffset_m;
+}
+
+RadarByte10 DetectByte10(const std::vector<std::uint8_t>& byte10) {
+  if (byte10.size() < 2) return RadarByte10::kValid;
+  bool has0 = false, has255 = false;
+  size_t changes = 0;
+  for (size_t i = 0; i < byte10.size(); ++i) {
+    const std::uint8_t b = byte10[i];
+    if (b != 0 && b != 255) return RadarByte10::kValid;
+    has0 |= b == 0;
+    has255 |= b == 255;
+    if (i > 0 && b != byte10[i - 1]) ++changes;
+  }
+  const double fraction = static_cast<double>(changes) / static_cast<double>(byte10.size() - 1);
+  return has0 && has255 && fraction >= kAlternatingFraction ? RadarByte10::kChirp
+                                                            : RadarByte10::kValid;
+}
+
+std::optional<Time_us> TimeFromFileName(const std::string& path) {
+  const std::string stem = std::filesystem::path(path).stem().string();
+  if (stem.empty() || stem.size() > 19) return std::nullopt;
+  if (!std::all_of(stem.begin(), stem.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::nullopt;
+  }
+  const long long v = std::stoll(stem);
+  // Same rule as the CSV times: above 1e17 the name is in nanoseconds.
+  return v > 100'000'000'000'000'000LL ? v / 1000 : v;
+}
+
+RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
+                         const RadarPngOptions& options) {
+  if (png_bytes.empty()) throw DataError(name, 0, "empty file");
+  if (png_bytes.size() < sizeof(kPngSignature) ||
+      std::memcmp(png_bytes.data(), kPngSignature, sizeof(kPngSignature)) != 0) {
+    throw DataError(name, 0, "not a PNG file (bad signature)");
+  }
+  if (options.encoder_size <= 0) {
+    throw DataError(name, 0, "encoder_size must be positive");
+  }
+  cv::Mat img;
+  try {
+    // libpng reports truncation through OpenCV, which returns an empty Mat (and may print a
+    // libpng warning); it does not throw for bad data, but guard against it anyway.
+    img = cv::imdecode(cv::Mat(1, static_cast<int>(png_bytes.size()), CV_8UC1,
+                               const_cast<unsigned char*>(png_bytes.data())),
+                       cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw DataError(name, 0, std::string("cannot decode PNG: ") + e.what());
+  }
+  if (img.empty()) throw DataError(name, 0, "cannot decode PNG (truncated or corrupt)");
+  if (img.depth() != CV_8U || img.channels() != 1) {
+    throw DataError(name, 0,
+                    "expected an 8-bit single-channel (grayscale) PNG, got " +
+                        std::to_string(img.channels()) + " channel(s) of " +
+                        std::to_string(8 * static_cast<int>(img.elemSize1())) + " bit");
+  }
+  const int rows = img.rows;
+  const int bins = img.cols - kRadarMetaColumns;
+  if (bins < 1) {
+    throw DataError(name, 0,
+                    "image is " + std::to_string(img.cols) + " columns wide, need at least " +
+                        std::to_string(kRadarMetaColumns + 1) +
+                        " (11 metadata bytes + 1 range bin)");
+  }
+
+  RadarScan scan;
+  scan.source = name;
+  scan.azimuth_times_us.resize(static_cast<size_t>(rows));
+  scan.encoders.resize(static_cast<size_t>(rows));
+  scan.azimuths_rad.resize(static_cast<size_t>(rows));
+  scan.byte10.resize(static_cast<size_t>(rows));
+  scan.power.resize(rows, bins);
+  const double rad_per_count = 2.0 * M_PI / options.encoder_size;
+  for (int i = 0; i < rows; ++i) {
+    const std::uint8_t* row = img.ptr<std::uint8_t>(i);
+    const auto k = static_cast<size_t>(i);
+    scan.azimuth_times_us[k] = ReadInt64Le(row);
+    scan.encoders[k] = ReadUint16Le(row + 8);
+    scan.byte10[k] = row[10];
+    if (scan.encoders[k] >= options.encoder_size) {
+      throw DataError(name, 0,
+                      Row(i) + "encoder " + std::to_string(scan.encoders[k]) +
+                          " is not below the encoder size " + std::to_string(options.encoder_size));
+    }
+    if (options.require_increasing && i > 0) {
+      if (scan.azimuth_times_us[k] <= scan.azimuth_times_us[k - 1]) {
+        throw DataError(name, 0,
+                        Row(i) + "azimuth time " + std::to_string(scan.azimuth_times_us[k]) +
+                            " us is not after row " + std::to_string(i - 1) + "'s " +
+                            std::to_string(scan.azimuth_times_us[k - 1]) + " us");
+      }
+      if (scan.encoders[k] <= scan.encoders[k - 1]) {
+        throw DataError(name, 0,
+                        Row(i) + "encoder " + std::to_string(scan.encoders[k]) +
+                            " is not above row " + std::to_string(i - 1) + "'s " +
+                            std::to_string(scan.encoders[k - 1]));
+      }
+    }
+    scan.azimuths_rad[k] = scan.encoders[k] * rad_per_count;
+    const std::uint8_t* bin = row + kRadarMetaColumns;
+    float* out = scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins;
+    for (int j = 0; j < bins; ++j) out[j] = static_cast<float>(bin[j]) / 255.0f;
+  }
+
+  scan.stamp_us = TimeFromFileName(name).value_or(scan.azimuth_times_us.front());
+  switch (options.byte10) {
+    case Byte10Mode::kChirp:
+      scan.byte10_meaning = RadarByte10::kChirp;
+      break;
+    case Byte10Mode::kValid:
+      scan.byte10_meaning = RadarByte10::kValid;
+      break;
+    default:
+      scan.byte10_meaning = DetectByte10(scan.byte10);
+  }
+  scan.resolution_m = options.resolution_m > 0 ? options.resolution_m
+                                               : DefaultRangeResolution_m(scan.stamp_us, bins);
+  scan.range_offset_m =
+      options.override_range_offset ? options.range_offset_m : DefaultRangeOffset_m(bins);
+  return scan;
+}
+
+RadarScan ReadRadarPng(const std::string& path, const RadarPngOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw DataError(path, 0,
+                    std::filesystem::exists(path, ec) ? "not a regular file" : "file not found");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (in.bad()) throw DataError(path, 0, "read error");
+  return DecodeRadarPng(path, bytes, options);
+}
+
+void WriteRadarPng(const std::string& path, const RadarScan& scan) {
+  const int rows = scan.num_azimuths();
+  const int bins = scan.num_bins();
+  const auto n = static_cast<size_t>(rows);
+  if (rows < 1 || bins < 1) throw DataError(path, 0, "cannot write an empty radar scan");
+  if (scan.azimuth_times_us.size() != n || scan.encoders.size() != n || scan.byte10.size() != n) {
+    throw DataError(path, 0,
+                    "inconsistent scan: " + std::to_string(rows) + " power rows but " +
+                        std::to_string(scan.azimuth_times_us.size()) + " times, " +
+                        std::to_string(scan.encoders.size()) + " encoders, " +
+                        std::to_string(scan.byte10.size()) + " byte-10 values");
+  }
+  cv::Mat img(rows, kRadarMetaColumns + bins, CV_8UC1);
+  for (int i = 0; i < rows; ++i) {
+    const auto k = static_cast<size_t>(i);
+    std::uint8_t* row = img.ptr<std::uint8_t>(i);
+    WriteInt64Le(scan.azimuth_times_us[k], row);
+    row[8] = static_cast<std::uint8_t>(scan.encoders[k] & 0xff);
+    row[9] = static_cast<std::uint8_t>(scan.encoders[k] >> 8);
+    row[10] = scan.byte10[k];
+    const float* p = scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins;
+    for (int j = 0; j < bins; ++j) {
+      // NaN maps to 0 (the comparison is false), anything else is clamped to [0, 1].
+      const float v = p[j] > 0.0f ? std::min(p[j], 1.0f) : 0.0f;
+      row[kRadarMetaColumns + j] = static_cast<std::uint8_t>(std::lround(v * 255.0f));
+    }
+  }
+  std::vector<unsigned char> buf;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", img, buf);
+  } catch (const cv::Exception& e) {
+    throw DataError(path, 0, std::string("PNG encoding failed: ") + e.what());
+  }
+  if (!ok) throw DataError(path, 0, "PNG encoding failed");
+  WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
+}
+
+}  // namespace threedro::core
