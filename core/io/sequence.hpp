@@ -18,19 +18,25 @@ struct Calibration {
   Matrix4d T_applanix_dmu = Matrix4d::Identity();
   // Derived: T_radar_dmu = T_radar_lidar * inv(T_applanix_lidar) * T_applanix_dmu.
   Matrix4d T_radar_dmu() const;
+  // Derived: T_radar_applanix = T_radar_lidar * inv(T_applanix_lidar) (frame of applanix/imu.csv).
+  Matrix4d T_radar_applanix() const;
 };
 
 struct SequenceOptions {
   RadarPngOptions radar;
-  // IMU source: "dmu" (imu/dmu_imu.csv, Boreas-RT), "applanix" (applanix/imu.csv), or "auto"
-  // (dmu when present, else applanix).
+  // IMU source: "dmu" (imu/dmu_imu.csv, Boreas-RT), "dmu_infilled" (imu/dmu_imu_infilled.csv),
+  // "applanix" (applanix/imu.csv), "none", or "auto" (dmu when present, else applanix, else none).
+  // An explicitly named source must exist (DataError otherwise).
   std::string imu_source = "auto";
   bool require_calibration = false;  // throw when calib/ files are missing
 };
 
 class Sequence {
  public:
-  // Throws DataError when the folder or its radar/ folder is missing or holds no scan.
+  // Throws DataError when the folder or its radar/ folder is missing or holds no scan, when a
+  // radar/*.png name is not a numeric timestamp (names carry the scan time, so none is skipped),
+  // when two names give the same time, or when any loaded text file is malformed.
+  // ConfigError for an unknown imu_source.
   static Sequence Open(const std::string& dir, const SequenceOptions& options = {});
 
   const std::string& name() const { return name_; }  // folder name, e.g. boreas-2024-12-03-12-54
@@ -43,6 +49,11 @@ class Sequence {
 
   bool has_imu() const { return !imu_.empty(); }
   const std::vector<ImuSample>& imu() const { return imu_; }
+  // The IMU source actually loaded: "dmu", "dmu_infilled", "applanix" or "none".
+  const std::string& imu_source() const { return imu_source_; }
+  // Transform from the loaded IMU's frame to the radar (T_radar_dmu or T_radar_applanix;
+  // identity without calibration or IMU).
+  Matrix4d T_radar_imu() const;
   // Samples with t0 <= t <= t1 plus the one just before t0 and just after t1 (for interpolation).
   std::vector<ImuSample> ImuBetween(Time_us t0_us, Time_us t1_us) const;
 
@@ -51,6 +62,8 @@ class Sequence {
   // The ground-truth row with exactly this time, if any.
   std::optional<GroundTruthPose> GroundTruthAt(Time_us t_us) const;
 
+  // True when all three calib files were found (T_radar_dmu needs them all); files that are
+  // present are loaded either way, missing ones stay identity.
   bool has_calibration() const { return has_calibration_; }
   const Calibration& calibration() const { return calibration_; }
 
@@ -60,6 +73,7 @@ class Sequence {
   std::vector<Time_us> scan_stamps_us_;
   std::vector<std::string> scan_paths_;
   std::vector<ImuSample> imu_;
+  std::string imu_source_ = "none";
   std::vector<GroundTruthPose> ground_truth_;
   Calibration calibration_;
   bool has_calibration_ = false;
