@@ -1,0 +1,74 @@
+#include "core/eval/velocity_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace threedro::core {
+
+bool GroundTruthBodyVelocityAt(const std::vector<GroundTruthPose>& gt, Time_us t_us,
+                               const VelocityMetricsOptions& options, Eigen::Vector3d* v_mps,
+                               bool* interpolated) {
+  if (interpolated) *interpolated = false;
+  if (gt.empty()) return false;
+  // First row at or after t.
+  const auto it = std::lower_bound(gt.begin(), gt.end(), t_us,
+                                   [](const GroundTruthPose& p, Time_us t) { return p.t_us < t; });
+  const Time_us tol = options.exact_tolerance_us;
+  // Nearest of the two neighbouring rows within the tolerance.
+  const GroundTruthPose* exact = nullptr;
+  Time_us best = tol + 1;
+  if (it != gt.end() && it->t_us - t_us < best) {
+    best = it->t_us - t_us;
+    exact = &*it;
+  }
+  if (it != gt.begin() && t_us - std::prev(it)->t_us < best) exact = &*std::prev(it);
+  if (exact) {
+    *v_mps = exact->v_sensor_mps();
+    return true;
+  }
+  if (!options.interpolate || it == gt.begin() || it == gt.end()) return false;
+  const GroundTruthPose& a = *std::prev(it);
+  const GroundTruthPose& b = *it;
+  // Interpolate in the body frame: in a steady turn the body velocity is constant while the ENU
+  // velocity rotates with the vehicle (a linear ENU blend would shorten it); the body-frame blend
+  // is exact for a constant body-frame acceleration.
+  const double s = static_cast<double>(t_us - a.t_us) / static_cast<double>(b.t_us - a.t_us);
+  *v_mps = (1.0 - s) * a.v_sensor_mps() + s * b.v_sensor_mps();
+  if (interpolated) *interpolated = true;
+  return true;
+}
+
+VelocityErrorStats EvaluateVelocity(const std::vector<VelocityRecord>& estimate,
+                                    const std::vector<GroundTruthPose>& gt,
+                                    const VelocityMetricsOptions& options) {
+  if (options.exact_tolerance_us < 0) throw ConfigError("velocity tolerance must be >= 0 us");
+  VelocityErrorStats stats;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = Eigen::Vector3d::Zero();
+  for (const VelocityRecord& r : estimate) {
+    Eigen::Vector3d v_gt;
+    bool interpolated = false;
+    if (!GroundTruthBodyVelocityAt(gt, r.scan_us, options, &v_gt, &interpolated)) {
+      if (stats.dropped.count == 0) stats.dropped.first_us = r.scan_us;
+      stats.dropped.last_us = r.scan_us;
+      ++stats.dropped.count;
+      continue;
+    }
+    const Eigen::Vector3d e = r.v_mps - v_gt;
+    sum += e;
+    sum_sq += e.cwiseProduct(e);
+    ++stats.num_used;
+    if (interpolated) ++stats.num_interpolated;
+  }
+  if (stats.num_used == 0) {
+    throw DataError("velocity evaluation: none of the " + std::to_string(estimate.size()) +
+                    " records lies within the ground truth's time range");
+  }
+  const double n = static_cast<double>(stats.num_used);
+  stats.mean_mps = sum / n;
+  stats.rmse_mps = (sum_sq / n).cwiseSqrt();
+  return stats;
+}
+
+}  // namespace threedro::core
