@@ -1,0 +1,316 @@
+#include "solvers/pose_integrator.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <utility>
+
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "core/io/sequence.hpp"
+#include "core/lie.hpp"
+
+namespace threedro::solvers {
+namespace {
+
+// The time span a record's velocity describes: its azimuth times, or, when a log leaves them
+// unset (both 0), the span between the midpoints to the neighbouring scan times.
+std::pair<core::Time_us, core::Time_us> ScanSpan(const std::vector<core::VelocityRecord>& records,
+                                                 size_t i) {
+  const auto& r = records[i];
+  if (r.first_azimuth_us != 0 || r.last_azimuth_us != 0) {
+    return {r.first_azimuth_us, r.last_azimuth_us};
+  }
+  const core::Time_us lo = i > 0 ? (records[i - 1].scan_us + r.scan_us) / 2 : r.scan_us;
+  const core::Time_us hi =
+      i + 1 < records.size() ? (r.scan_us + records[i + 1].scan_us) / 2 : r.scan_us;
+  return {lo, hi};
+}
+
+// Time at which the velocity of scan i hands over to scan i+1: the midpoint of the gap (or
+// overlap) between the last azimuth of i and the first azimuth of i+1.
+std::vector<core::Time_us> VelocitySwitchTimes(const std::vector<core::VelocityRecord>& records) {
+  std::vector<core::Time_us> switches;
+  if (records.size() < 2) return switches;
+  switches.reserve(records.size() - 1);
+  for (size_t i = 0; i + 1 < records.size(); ++i) {
+    const core::Time_us last = ScanSpan(records, i).second;
+    const core::Time_us first = ScanSpan(records, i + 1).first;
+    core::Time_us b = last + (first - last) / 2;
+    if (!switches.empty()) b = std::max(b, switches.back());
+    switches.push_back(b);
+  }
+  return switches;
+}
+
+void CheckRecords(const std::vector<core::VelocityRecord>& records) {
+  if (records.empty()) throw core::DataError("velocity log: no scans to integrate");
+  for (size_t i = 0; i < records.size(); ++i) {
+    const auto& r = records[i];
+    if (!r.v_mps.allFinite()) {
+      throw core::DataError("velocity log", static_cast<long>(i) + 1,
+                            "non-finite velocity at scan " + std::to_string(r.scan_us));
+    }
+    if (i > 0 && r.scan_us <= records[i - 1].scan_us) {
+      throw core::DataError("velocity log", static_cast<long>(i) + 1,
+                            "scan times not strictly increasing at " + std::to_string(r.scan_us));
+    }
+  }
+}
+
+void CheckGyro(const std::vector<core::ImuSample>& gyro) {
+  if (gyro.empty()) throw core::DataError("gyro: no samples (3DRO integration needs a gyro)");
+  for (size_t i = 0; i < gyro.size(); ++i) {
+    if (!gyro[i].gyro_radps.allFinite()) {
+      throw core::DataError("gyro", static_cast<long>(i) + 1, "non-finite angular velocity");
+    }
+    if (i > 0 && gyro[i].t_us <= gyro[i - 1].t_us) {
+      throw core::DataError("gyro", static_cast<long>(i) + 1, "times not strictly increasing");
+    }
+  }
+}
+
+template <typename T>
+T ReadKey(const YAML::Node& node, const char* key, const T& fallback) {
+  const YAML::Node v = node[key];
+  if (!v) return fallback;
+  try {
+    return v.as<T>();
+  } catch (const YAML::Exception& e) {
+    throw core::ConfigError(std::string("config key '") + key + "': " + e.what());
+  }
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> ReadVectorKey(const YAML::Node& node, const char* key,
+                                          const Eigen::Matrix<double, N, 1>& fallback) {
+  const YAML::Node v = node[key];
+  if (!v) return fallback;
+  if (!v.IsSequence() || static_cast<int>(v.size()) != N) {
+    throw core::ConfigError(std::string("config key '") + key + "' must be a list of " +
+                            std::to_string(N) + " numbers");
+  }
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N; ++i) {
+    try {
+      out(i) = v[i].as<double>();
+    } catch (const YAML::Exception& e) {
+      throw core::ConfigError(std::string("config key '") + key + "': " + e.what());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+PoseIntegratorConfig PoseIntegratorConfigFromYaml(const YAML::Node& node,
+                                                  const PoseIntegratorConfig& defaults) {
+  PoseIntegratorConfig c = defaults;
+  if (!node || node.IsNull()) return c;
+  if (!node.IsMap()) throw core::ConfigError("3DRO config: expected a YAML map");
+  c.vz.model = ReadKey<std::string>(node, "vz_model", c.vz.model);
+  c.vz.kappa = ReadKey<double>(node, "kappa", c.vz.kappa);
+  c.vz.regression_weights =
+      ReadVectorKey<kVzRegressionSize>(node, "vz_regression_weights", c.vz.regression_weights);
+  c.bias.estimate = ReadKey<bool>(node, "gyro_bias_estimate", c.bias.estimate);
+  c.bias.stationary_speed_mps =
+      ReadKey<double>(node, "gyro_bias_stationary_speed_mps", c.bias.stationary_speed_mps);
+  c.bias.initial_bias_radps =
+      ReadVectorKey<3>(node, "gyro_bias_radps", Eigen::Vector3d(c.bias.initial_bias_radps));
+  c.exact_twist_step = ReadKey<bool>(node, "integration_exact_twist", c.exact_twist_step);
+  MakeVerticalVelocityModel(c.vz);  // rejects an unknown model name now, not mid-run
+  return c;
+}
+
+std::vector<core::ImuSample> RotateImuToRadar(const std::vector<core::ImuSample>& imu,
+                                              const Eigen::Matrix3d& C_radar_imu) {
+  std::vector<core::ImuSample> out = imu;
+  for (auto& s : out) {
+    s.gyro_radps = C_radar_imu * s.gyro_radps;
+    s.accel_mps2 = C_radar_imu * s.accel_mps2;
+  }
+  return out;
+}
+
+std::vector<core::ImuSample> SubtractGyroBias(const std::vector<core::ImuSample>& gyro_radar,
+                                              const std::vector<core::VelocityRecord>& records,
+                                              const GyroBiasConfig& config,
+                                              Eigen::Vector3d* bias_radps,
+                                              int* num_stationary_scans) {
+  std::vector<core::ImuSample> out = gyro_radar;
+  Eigen::Vector3d bias = config.initial_bias_radps;
+  int stationary = 0;
+  if (!config.estimate || records.empty()) {
+    for (auto& s : out) s.gyro_radps -= bias;
+  } else {
+    // Bias in force during scan i: mean over the samples inside stationary scans 0..i.
+    std::vector<Eigen::Vector3d> scan_bias(records.size(), bias);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    long count = 0;
+    const auto by_time = [](const core::ImuSample& s, core::Time_us t) { return s.t_us < t; };
+    for (size_t i = 0; i < records.size(); ++i) {
+      const auto& r = records[i];
+      if (r.v_mps.head<2>().norm() < config.stationary_speed_mps) {
+        const auto span = ScanSpan(records, i);
+        auto it = std::lower_bound(gyro_radar.begin(), gyro_radar.end(), span.first, by_time);
+        long n = 0;
+        for (; it != gyro_radar.end() && it->t_us <= span.second; ++it, ++n) {
+          sum += it->gyro_radps;
+        }
+        count += n;
+        if (n > 0) ++stationary;
+      }
+      if (count > 0) bias = sum / static_cast<double>(count);
+      scan_bias[i] = bias;
+    }
+    const std::vector<core::Time_us> switches = VelocitySwitchTimes(records);
+    size_t scan = 0;
+    for (auto& s : out) {
+      while (scan < switches.size() && s.t_us >= switches[scan]) ++scan;
+      s.gyro_radps -= scan_bias[scan];
+    }
+  }
+  if (bias_radps) *bias_radps = bias;
+  if (num_stationary_scans) *num_stationary_scans = stationary;
+  return out;
+}
+
+IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& records,
+                                      const std::vector<core::ImuSample>& gyro_radar,
+                                      bool exact_twist_step, double max_gyro_extrapolation_s) {
+  CheckRecords(records);
+  CheckGyro(gyro_radar);
+  const core::Time_us t_start = records.front().scan_us;
+  const core::Time_us t_end = records.back().scan_us;
+  const auto max_extrap_us = static_cast<core::Time_us>(max_gyro_extrapolation_s * 1e6);
+  if (gyro_radar.front().t_us - t_start > max_extrap_us ||
+      t_end - gyro_radar.back().t_us > max_extrap_us) {
+    throw core::DataError("gyro: samples cover " + std::to_string(gyro_radar.front().t_us) + ".." +
+                          std::to_string(gyro_radar.back().t_us) + " us but the scans span " +
+                          std::to_string(t_start) + ".." + std::to_string(t_end) + " us");
+  }
+
+  const std::vector<core::Time_us> switches = VelocitySwitchTimes(records);
+  const size_t num_gyro = gyro_radar.size();
+  // g: index of the first gyro sample strictly after the current time.
+  size_t g = static_cast<size_t>(
+      std::upper_bound(gyro_radar.begin(), gyro_radar.end(), t_start,
+                       [](core::Time_us t, const core::ImuSample& s) { return t < s.t_us; }) -
+      gyro_radar.begin());
+  // Gyro at time t with g the first sample after t: linear between neighbours, held at the ends.
+  const auto gyro_at = [&](core::Time_us t, size_t g_after) -> Eigen::Vector3d {
+    if (g_after == 0) return gyro_radar.front().gyro_radps;
+    if (g_after >= num_gyro) return gyro_radar.back().gyro_radps;
+    const auto& a = gyro_radar[g_after - 1];
+    const auto& b = gyro_radar[g_after];
+    const double s = static_cast<double>(t - a.t_us) / static_cast<double>(b.t_us - a.t_us);
+    return (1.0 - s) * a.gyro_radps + s * b.gyro_radps;
+  };
+
+  IntegrationResult result;
+  result.velocities = records;
+  result.poses.reserve(records.size());
+  result.T_0_k.reserve(records.size());
+
+  Eigen::Matrix3d C_0_t = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d r_0_t = Eigen::Vector3d::Zero();
+  core::Time_us t = t_start;
+  Eigen::Vector3d w_t = gyro_at(t, g);
+  size_t seg = 0;   // velocity segment (scan) in force
+  size_t next = 0;  // next scan whose pose is due
+  constexpr core::Time_us kNever = std::numeric_limits<core::Time_us>::max();
+
+  while (next < records.size()) {
+    const core::Time_us t_scan = records[next].scan_us;
+    const core::Time_us t_gyro = g < num_gyro ? gyro_radar[g].t_us : kNever;
+    const core::Time_us t_switch = seg < switches.size() ? switches[seg] : kNever;
+    const core::Time_us t_next = std::min({t_scan, t_gyro, t_switch});
+    if (t_next > t) {
+      const Eigen::Vector3d w_next =
+          t_next == t_gyro ? gyro_radar[g].gyro_radps : gyro_at(t_next, g);
+      const double dt_s = core::UsToS(t_next - t);
+      const Eigen::Vector3d phi = 0.5 * (w_t + w_next) * dt_s;
+      const Eigen::Vector3d step = records[seg].v_mps * dt_s;
+      const Eigen::Matrix3d C_step = core::ExpSO3<double>(phi);
+      r_0_t +=
+          C_0_t * (exact_twist_step ? Eigen::Vector3d(core::LeftJacobianSO3(phi) * step) : step);
+      C_0_t = C_0_t * C_step;
+      t = t_next;
+      w_t = w_next;
+      ++result.num_steps;
+    }
+    if (t_next == t_gyro) ++g;
+    if (t_next == t_switch) ++seg;
+    if (t_next == t_scan) {
+      const core::Matrix4d T = core::NormalizeSE3(core::MakeSE3(C_0_t, r_0_t));
+      C_0_t = T.topLeftCorner<3, 3>();
+      result.T_0_k.push_back(T);
+      result.poses.push_back({t_scan, core::InverseSE3(T)});
+      ++next;
+    }
+  }
+  return result;
+}
+
+IntegrationResult IntegratePoses(const std::vector<core::VelocityRecord>& records,
+                                 const std::vector<core::ImuSample>& imu,
+                                 const Eigen::Matrix3d& C_radar_imu,
+                                 const PoseIntegratorConfig& config) {
+  CheckRecords(records);
+  const auto model = MakeVerticalVelocityModel(config.vz);
+  Eigen::Vector3d bias;
+  int stationary = 0;
+  const std::vector<core::ImuSample> gyro = SubtractGyroBias(
+      RotateImuToRadar(imu, C_radar_imu), records, config.bias, &bias, &stationary);
+  const std::vector<core::VelocityRecord> velocities =
+      ApplyVerticalVelocityModel(records, ComputeVzFeatures(records, gyro), *model);
+  IntegrationResult result = IntegrateVelocities(velocities, gyro, config.exact_twist_step,
+                                                 config.max_gyro_extrapolation_s);
+  result.gyro_bias_radps = bias;
+  result.num_stationary_scans = stationary;
+  return result;
+}
+
+Eigen::Matrix3d RadarImuRotation(const core::Sequence& sequence) {
+  if (!sequence.has_calibration()) {
+    throw core::DataError(sequence.dir() + "/calib", 0,
+                          "calibration missing: the gyro cannot be rotated into the radar frame");
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir(sequence.dir());
+  const core::Calibration& calib = sequence.calibration();
+  if (fs::exists(dir / "imu" / "dmu_imu.csv") || fs::exists(dir / "imu" / "dmu_imu_infilled.csv")) {
+    return (calib.T_radar_lidar * core::InverseSE3(calib.T_applanix_lidar) * calib.T_applanix_dmu)
+        .topLeftCorner<3, 3>();  // TEMP until io lands: = T_radar_dmu()
+  }
+  const core::Matrix4d T_radar_applanix =
+      calib.T_radar_lidar * core::InverseSE3(calib.T_applanix_lidar);
+  return T_radar_applanix.topLeftCorner<3, 3>();
+}
+
+IntegrationResult WriteSe3Odometry(const core::Sequence& sequence,
+                                   const std::vector<core::VelocityRecord>& records,
+                                   const PoseIntegratorConfig& config, const std::string& out_dir) {
+  if (!sequence.has_imu()) {
+    throw core::DataError(sequence.dir(), 0, "no IMU samples: 3DRO integration needs a gyro");
+  }
+  const Eigen::Matrix3d C_radar_imu = RadarImuRotation(sequence);
+  // Compute both variants before writing either, so an error leaves no partial output.
+  IntegrationResult with_vz = IntegratePoses(records, sequence.imu(), C_radar_imu, config);
+  PoseIntegratorConfig no_vz_config = config;
+  no_vz_config.vz.model = "none";
+  const IntegrationResult no_vz =
+      IntegratePoses(records, sequence.imu(), C_radar_imu, no_vz_config);
+  const std::filesystem::path out(out_dir);
+  std::filesystem::create_directories(out / "odometry");
+  std::filesystem::create_directories(out / "odometry_no_vz");
+  core::WriteOdometryTxt((out / "odometry" / (sequence.name() + ".txt")).string(), with_vz.poses);
+  core::WriteOdometryTxt((out / "odometry_no_vz" / (sequence.name() + ".txt")).string(),
+                         no_vz.poses);
+  return with_vz;
+}
+
+}  // namespace threedro::solvers

@@ -1,0 +1,108 @@
+// 3DRO pose integration, a stage separate from velocity estimation: the per-scan radar body
+// velocities (DRO's v_xy plus a vertical-velocity model's v_z) and the gyro give SE(3) poses.
+//
+// Between consecutive knots tau_{j-1}, tau_j (the gyro times, plus the scan times and the
+// velocity switch times, where the gyro is linearly interpolated):
+//   T(tau_j) = T(tau_{j-1}) [Exp((w_j + w_{j-1})/2 dtau), t; 0 1]
+// with t = v_i dtau (the paper's first-order step) or, by default, the exact constant-twist step
+// t = J((w_j + w_{j-1})/2 dtau) v_i dtau (J: left Jacobian of SO(3)); both agree to O(|w| dtau).
+// The gyro is rotated into the radar frame by C_radar_imu and its bias subtracted.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+#include "solvers/vertical_velocity_model.hpp"
+
+namespace YAML {
+class Node;
+}
+
+namespace threedro::core {
+class Sequence;
+}
+
+namespace threedro::solvers {
+
+// Gyro bias: the running mean of the gyro over the scans whose estimated speed is below
+// stationary_speed_mps (causal: the bias used in scan i is that of the stationary scans 0..i).
+struct GyroBiasConfig {
+  bool estimate = true;
+  double stationary_speed_mps = 0.05;
+  // Used until a stationary scan is seen (and always when estimate is false), radar frame.
+  Eigen::Vector3d initial_bias_radps = Eigen::Vector3d::Zero();
+};
+
+struct PoseIntegratorConfig {
+  VerticalVelocityConfig vz;
+  GyroBiasConfig bias;
+  bool exact_twist_step = true;  // false: the paper's t = v dtau
+  // The integrator refuses gyro data that leaves an interval longer than this uncovered at the
+  // start or end of the scans (interior drop-outs are bridged by linear interpolation).
+  double max_gyro_extrapolation_s = 1.0;
+};
+
+// Reads the 3DRO keys from a YAML map (missing keys keep the values in `defaults`):
+//   vz_model: kappa            # none | kappa | kappa_signed | regression | measured
+//   kappa: 5.9e-3
+//   vz_regression_weights: [w_speed, w_speed_rate, w_roll_rate, w_pitch_rate]
+//   gyro_bias_estimate: true
+//   gyro_bias_stationary_speed_mps: 0.05
+//   gyro_bias_radps: [bx, by, bz]
+//   integration_exact_twist: true
+// Throws core::ConfigError on a wrong type or an unknown model.
+PoseIntegratorConfig PoseIntegratorConfigFromYaml(const YAML::Node& node,
+                                                  const PoseIntegratorConfig& defaults = {});
+
+// The gyro samples rotated into the radar frame: w_radar = C_radar_imu w_imu (accel too).
+std::vector<core::ImuSample> RotateImuToRadar(const std::vector<core::ImuSample>& imu,
+                                              const Eigen::Matrix3d& C_radar_imu);
+
+// Bias-corrected copy of gyro_radar (see GyroBiasConfig); `bias_radps`, when given, receives the
+// final bias estimate, `num_stationary_scans` how many scans fed it.
+std::vector<core::ImuSample> SubtractGyroBias(const std::vector<core::ImuSample>& gyro_radar,
+                                              const std::vector<core::VelocityRecord>& records,
+                                              const GyroBiasConfig& config,
+                                              Eigen::Vector3d* bias_radps = nullptr,
+                                              int* num_stationary_scans = nullptr);
+
+struct IntegrationResult {
+  std::vector<core::StampedPose> poses;  // T_k_0 at each record's scan_us (evaluator format)
+  std::vector<core::Matrix4d> T_0_k;     // the integrated pose of frame k in frame 0
+  std::vector<core::VelocityRecord> velocities;  // the records with the model's v_z
+  Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
+  int num_stationary_scans = 0;
+  int num_steps = 0;  // integration steps taken
+};
+
+// Integrates with gyro samples that are already in the radar frame and bias-free. The velocity
+// of scan i holds on [first_azimuth_us, last_azimuth_us]; a gap between two scans is split at its
+// midpoint (each half takes the nearer scan's velocity); before the first and after the last scan
+// the end scan's velocity holds. Records must have strictly increasing scan_us.
+IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& records,
+                                      const std::vector<core::ImuSample>& gyro_radar,
+                                      bool exact_twist_step = true,
+                                      double max_gyro_extrapolation_s = 1.0);
+
+// The whole stage: rotate the gyro into the radar frame, subtract the bias, apply the v_z model,
+// integrate. `imu` as read from the sequence, `C_radar_imu` the rotation of its frame.
+IntegrationResult IntegratePoses(const std::vector<core::VelocityRecord>& records,
+                                 const std::vector<core::ImuSample>& imu,
+                                 const Eigen::Matrix3d& C_radar_imu,
+                                 const PoseIntegratorConfig& config);
+
+// C_radar_imu for the IMU a Sequence serves: C_radar_dmu (calibration T_radar_dmu) when the
+// folder has imu/dmu_imu.csv or imu/dmu_imu_infilled.csv, else the Applanix frame
+// (T_radar_lidar inv(T_applanix_lidar)). Throws core::DataError when calibration is missing.
+Eigen::Matrix3d RadarImuRotation(const core::Sequence& sequence);
+
+// Paths `run` writes: OUTDIR/odometry/<seq>.txt (configured v_z model) and
+// OUTDIR/odometry_no_vz/<seq>.txt (model `none`), both T_k_0 at the scan times, written
+// atomically. Returns the result of the configured model.
+IntegrationResult WriteSe3Odometry(const core::Sequence& sequence,
+                                   const std::vector<core::VelocityRecord>& records,
+                                   const PoseIntegratorConfig& config, const std::string& out_dir);
+
+}  // namespace threedro::solvers
