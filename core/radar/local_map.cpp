@@ -1,0 +1,174 @@
+#include "core/radar/local_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace threedro::core {
+
+LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
+  if (!(config.resolution_m > 0) || !(config.max_range_m > config.resolution_m) ||
+      !(config.alpha > 0 && config.alpha <= 1) || config.recentre_margin_m < 0) {
+    throw std::invalid_argument("LocalMap: invalid config (resolution, max range, alpha, margin)");
+  }
+  half_cells_ = static_cast<int>(
+      std::ceil((config.max_range_m + config.recentre_margin_m) / config.resolution_m));
+  const int n = 2 * half_cells_ + 1;
+  raw_ = cv::Mat::zeros(n, n, CV_32F);
+  blurred_ = cv::Mat::zeros(n, n, CV_32F);
+}
+
+Eigen::Vector2d LocalMap::centre_m() const {
+  return {origin_x_m_ + half_cells_ * config_.resolution_m,
+          origin_y_m_ + half_cells_ * config_.resolution_m};
+}
+
+bool LocalMap::Recentre(const Eigen::Vector2d& p) {
+  const double res = config_.resolution_m;
+  // Snap the origin to a whole multiple of the resolution: cells keep fixed world positions.
+  const double new_ox = (std::round(p.x() / res) - half_cells_) * res;
+  const double new_oy = (std::round(p.y() / res) - half_cells_) * res;
+  if (!anchored_) {
+    origin_x_m_ = new_ox;
+    origin_y_m_ = new_oy;
+    anchored_ = true;
+    return true;
+  }
+  const Eigen::Vector2d off = p - centre_m();
+  if (std::max(std::abs(off.x()), std::abs(off.y())) <= config_.recentre_margin_m) return false;
+  const int dr = static_cast<int>(std::lround((new_ox - origin_x_m_) / res));
+  const int dc = static_cast<int>(std::lround((new_oy - origin_y_m_) / res));
+  const int n = raw_.rows;
+  for (cv::Mat* m : {&raw_, &blurred_}) {
+    cv::Mat shifted = cv::Mat::zeros(n, n, CV_32F);
+    // new(r, c) = old(r + dr, c + dc)
+    const int r0 = std::max(0, -dr), r1 = std::min(n, n - dr);
+    const int c0 = std::max(0, -dc), c1 = std::min(n, n - dc);
+    if (r1 > r0 && c1 > c0) {
+      (*m)(cv::Range(r0 + dr, r1 + dr), cv::Range(c0 + dc, c1 + dc))
+          .copyTo(shifted(cv::Range(r0, r1), cv::Range(c0, c1)));
+    }
+    *m = shifted;
+  }
+  origin_x_m_ = new_ox;
+  origin_y_m_ = new_oy;
+  return true;
+}
+
+void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
+  if (scan.image == nullptr || scan.image->rows() == 0 ||
+      static_cast<int>(scan.T_world_sensor.size()) != scan.image->rows() ||
+      !(scan.resolution_m > 0) ||
+      (!scan.range_shift_m.empty() && scan.range_shift_m.size() != scan.T_world_sensor.size())) {
+    throw std::invalid_argument("LocalMap::Update: inconsistent scan");
+  }
+  Recentre(T_world_centre.r_m);
+  const int M = static_cast<int>(scan.image->rows());
+  const int B = static_cast<int>(scan.image->cols());
+  const double res = config_.resolution_m;
+  const double r_max = config_.update_range_m > 0
+                           ? std::min(config_.update_range_m, config_.max_range_m)
+                           : config_.max_range_m;
+  const double r_min2 = config_.min_range_m * config_.min_range_m, r_max2 = r_max * r_max;
+  const double az_step = 2.0 * M_PI / M;
+  const float a = num_updates_ == 0 ? 1.0f : static_cast<float>(config_.alpha);
+
+  // Per row: world -> sensor transform.
+  std::vector<Eigen::Matrix2d> C_s_w(M);
+  std::vector<Eigen::Vector2d> r_s_w(M);
+  for (int i = 0; i < M; ++i) {
+    const Pose2 inv = scan.T_world_sensor[i].Inverse();
+    C_s_w[i] = inv.C();
+    r_s_w[i] = inv.r_m;
+  }
+  const Eigen::Matrix2d C_c_w = T_world_centre.C().transpose();
+  const Eigen::Vector2d& pc = T_world_centre.r_m;
+  const double inv_res_bins = 1.0 / scan.resolution_m;
+
+  const int rc = static_cast<int>(std::lround((pc.x() - origin_x_m_) / res));
+  const int cc = static_cast<int>(std::lround((pc.y() - origin_y_m_) / res));
+  const int span = static_cast<int>(std::ceil(r_max / res)) + 1;
+  const int n = raw_.rows;
+  const int row_lo = std::max(0, rc - span), row_hi = std::min(n - 1, rc + span);
+  const int col_lo = std::max(0, cc - span), col_hi = std::min(n - 1, cc + span);
+  const float* img = scan.image->data();
+
+  for (int r = row_lo; r <= row_hi; ++r) {
+    float* out = raw_.ptr<float>(r);
+    const double x = origin_x_m_ + r * res;
+    for (int c = col_lo; c <= col_hi; ++c) {
+      const Eigen::Vector2d p(x, origin_y_m_ + c * res);
+      const Eigen::Vector2d d = p - pc;
+      const double d2 = d.squaredNorm();
+      if (d2 < r_min2 || d2 > r_max2) continue;
+      // The row this cell's azimuth falls on (in the centre frame), then the exact polar
+      // coordinates in that row's sensor frame.
+      const Eigen::Vector2d dc_ = C_c_w * d;
+      double fi = (std::atan2(dc_.y(), dc_.x()) - scan.azimuth0_rad) / az_step;
+      int i = static_cast<int>(std::lround(fi)) % M;
+      if (i < 0) i += M;
+      const Eigen::Vector2d s = C_s_w[i] * p + r_s_w[i];
+      const double range = s.norm();
+      double frow = (std::atan2(s.y(), s.x()) - scan.azimuth0_rad) / az_step;
+      frow -= M * std::floor(frow / M);  // [0, M)
+      const double shift = scan.range_shift_m.empty() ? 0.0 : scan.range_shift_m[i];
+      const double fbin = (range + shift - scan.range_offset_m) * inv_res_bins;
+      float sample = 0.0f;
+      if (fbin >= 0.0 && fbin < B - 1) {
+        const int i0 = std::min(static_cast<int>(frow), M - 1);
+        const int i1 = (i0 + 1) % M;  // wrap: the last row meets the first
+        const int b0 = static_cast<int>(fbin);
+        const float fr = static_cast<float>(frow - i0), fb = static_cast<float>(fbin - b0);
+        const float* p0 = img + static_cast<size_t>(i0) * B + b0;
+        const float* p1 = img + static_cast<size_t>(i1) * B + b0;
+        const float v0 = p0[0] + fb * (p0[1] - p0[0]);
+        const float v1 = p1[0] + fb * (p1[1] - p1[0]);
+        sample = v0 + fr * (v1 - v0);
+      }
+      out[c] = (1.0f - a) * out[c] + a * sample;
+    }
+  }
+  ++num_updates_;
+
+  // Refresh the blurred copy where the map changed (3x3 Gaussian, sigma 0.8 as torchvision's
+  // default for a 3-tap kernel), one cell wider so that the border reads its neighbours.
+  const cv::Rect roi(cv::Point(std::max(0, col_lo - 1), std::max(0, row_lo - 1)),
+                     cv::Point(std::min(n, col_hi + 2), std::min(n, row_hi + 2)));
+  cv::GaussianBlur(raw_(roi), blurred_(roi), cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REFLECT_101);
+  double raw_max = 0.0, blur_max = 0.0;
+  cv::minMaxLoc(raw_(roi), nullptr, &raw_max);
+  cv::minMaxLoc(blurred_(roi), nullptr, &blur_max);
+  scale_ = blur_max > 0.0 ? static_cast<float>(raw_max / blur_max) : 1.0f;
+}
+
+MapView LocalMap::RegistrationView() const {
+  MapView v;
+  v.data = blurred_.ptr<float>(0);
+  v.rows = blurred_.rows;
+  v.cols = blurred_.cols;
+  v.stride = static_cast<int>(blurred_.step1());
+  v.origin_x_m = origin_x_m_;
+  v.origin_y_m = origin_y_m_;
+  v.resolution_m = config_.resolution_m;
+  v.scale = scale_;
+  return v;
+}
+
+namespace {
+float Sample(const cv::Mat& m, double ox, double oy, double res, const Eigen::Vector2d& p) {
+  return static_cast<float>(BilinearSample(m.ptr<float>(0), m.rows, m.cols,
+                                           static_cast<int>(m.step1()), (p.x() - ox) / res,
+                                           (p.y() - oy) / res));
+}
+}  // namespace
+
+float LocalMap::RawAt(const Eigen::Vector2d& p) const {
+  return Sample(raw_, origin_x_m_, origin_y_m_, config_.resolution_m, p);
+}
+
+float LocalMap::RegistrationAt(const Eigen::Vector2d& p) const {
+  return scale_ * Sample(blurred_, origin_x_m_, origin_y_m_, config_.resolution_m, p);
+}
+
+}  // namespace threedro::core

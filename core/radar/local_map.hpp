@@ -1,0 +1,111 @@
+// DRO's local map: a Cartesian grid of low-pass filters that accumulates the undistorted scans,
+// and the 3x3-blurred, renormalised copy the direct cost registers against.
+//
+// World-anchored: the grid is fixed in the odometry (world) frame and is only shifted by whole
+// cells when the sensor drifts more than recentre_margin_m from its centre, so the map is never
+// resampled (no interpolation blur accumulates, and no per-scan rotation of 9 M cells). Cell (r, c)
+// holds the world point (origin_x + r * res, origin_y + c * res): rows run along world x, columns
+// along world y. See docs/conventions.md, "Motion model and local map frames".
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/radar/motion_model.hpp"
+#include "core/types.hpp"
+
+namespace threedro::core {
+
+struct LocalMapConfig {
+  double resolution_m = 0.1;   // local_map_res
+  double max_range_m = 150.0;  // max_local_map_range: grid half-size around the sensor
+  double alpha = 0.1;          // local_map_update_alpha: m = (1 - alpha) m + alpha * scan
+  double min_range_m = 4.0;    // cells nearer than this to the sensor are not updated
+  // Cells farther than this from the sensor are not updated (<= 0: max_range_m). Registration
+  // never reads beyond the direct cost's max range plus the motion of a scan, so the pipeline sets
+  // direct max_range + 10 m: the same estimates for a third of the work.
+  double update_range_m = 0.0;
+  double recentre_margin_m = 10.0;  // shift the grid when the sensor is this far off its centre
+};
+
+// One scan placed in the world for a map update.
+struct PlacedScan {
+  const MatrixXfRow* image = nullptr;  // rows x bins, preprocessed intensities
+  double azimuth0_rad = 0.0;           // azimuth of row 0; rows are evenly spaced over 2 pi
+  double resolution_m = 0.0;
+  double range_offset_m = 0.0;        // range = bin * resolution + offset
+  std::vector<Pose2> T_world_sensor;  // per row: sensor pose at the row's time
+  std::vector<double> range_shift_m;  // per row: r_measured - r_true (Doppler); may be empty
+};
+
+// Read-only view of the registration grid for the direct factor (bilinear lookups).
+struct MapView {
+  const float* data = nullptr;  // row-major, `stride` floats per row
+  int rows = 0, cols = 0, stride = 0;
+  double origin_x_m = 0.0, origin_y_m = 0.0;  // world position of cell (0, 0)
+  double resolution_m = 0.1;
+  float scale = 1.0f;  // renormalisation: max(map) / max(blurred)
+};
+
+class LocalMap {
+ public:
+  explicit LocalMap(const LocalMapConfig& config = {});
+
+  const LocalMapConfig& config() const { return config_; }
+  bool empty() const { return num_updates_ == 0; }
+  int num_updates() const { return num_updates_; }
+
+  // Shifts the grid by whole cells so that p_world_m is within recentre_margin_m of its centre.
+  // Returns true when it shifted.
+  bool Recentre(const Eigen::Vector2d& p_world_m);
+
+  // Blends the scan into every cell between min_range_m and the update range of
+  // T_world_centre.r_m (recentring first). Each cell is mapped back into the sensor frame of the
+  // row whose azimuth it lies on (poses per row) and the polar image is sampled bilinearly. The
+  // first update copies the scan; later ones low-pass filter. Then refreshes the blurred copy.
+  void Update(const PlacedScan& scan, const Pose2& T_world_centre);
+
+  MapView RegistrationView() const;
+
+  // Bilinear lookups at a world point (0 outside the grid), for tests and display.
+  float RawAt(const Eigen::Vector2d& p_world_m) const;
+  float RegistrationAt(const Eigen::Vector2d& p_world_m) const;
+
+  const cv::Mat& raw() const { return raw_; }          // CV_32F
+  const cv::Mat& blurred() const { return blurred_; }  // CV_32F, not yet scaled
+  Eigen::Vector2d origin_m() const { return {origin_x_m_, origin_y_m_}; }
+  Eigen::Vector2d centre_m() const;
+
+ private:
+  LocalMapConfig config_;
+  int half_cells_ = 0;  // grid is (2 half + 1)^2
+  cv::Mat raw_, blurred_;
+  double origin_x_m_ = 0.0, origin_y_m_ = 0.0;
+  float scale_ = 1.0f;
+  int num_updates_ = 0;
+  bool anchored_ = false;
+};
+
+// Value of a double or of a Ceres Jet (its .a), for branching inside templated code.
+inline double ScalarPart(double x) { return x; }
+template <typename J>
+double ScalarPart(const J& x) {
+  return x.a;
+}
+
+// Bilinear interpolation of a row-major float grid at fractional (row, col), 0 outside; templated
+// so that Ceres Jets pass through (the derivative is that of the bilinear patch).
+template <typename T>
+T BilinearSample(const float* data, int rows, int cols, int stride, const T& row, const T& col) {
+  using std::floor;
+  const double r_val = ScalarPart(row), c_val = ScalarPart(col);
+  if (!(r_val >= 0.0 && c_val >= 0.0 && r_val < rows - 1 && c_val < cols - 1)) return T(0.0);
+  const int r0 = static_cast<int>(r_val), c0 = static_cast<int>(c_val);
+  const T fr = row - static_cast<double>(r0), fc = col - static_cast<double>(c0);
+  const float* p = data + static_cast<size_t>(r0) * stride + c0;
+  const double v00 = p[0], v01 = p[1], v10 = p[stride], v11 = p[stride + 1];
+  return v00 + fr * (v10 - v00) + fc * (v01 - v00) + fr * fc * (v00 - v01 - v10 + v11);
+}
+
+}  // namespace threedro::core

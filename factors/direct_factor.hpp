@@ -1,0 +1,173 @@
+// DRO's direct cost: the scan's non-zero preprocessed pixels, Doppler-corrected and undistorted
+// with their azimuth's pose, correlated with the local map (bilinear lookups).
+//
+// Pixel j (row i, measured range r_j, intensity psi_j, azimuth direction u_i) lies at
+//   x_j(v) = T_world_origin * ( R_i u_i (r_j - g_i . v_d) + A_i v )
+// with R_i, A_i from the motion model (core/radar/motion_model.hpp), g_i the Doppler range shift
+// gradient of the row's chirp (core/radar/doppler.hpp) and v_d = v plus the optional lateral
+// Doppler bias. The score is sum_j loss(psi_j, M(x_j)), M the renormalised blurred map. The state
+// x is (vx, vy) with the gyro, or (vx, vy, yaw rate) without (closed-form motion).
+// Everything independent of x is precomputed per scan; an evaluation costs one Jet multiply-add
+// and one bilinear lookup per pixel plus O(rows) Jet work.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "core/radar/local_map.hpp"
+#include "core/radar/motion_model.hpp"
+#include "core/radar/preprocess.hpp"
+#include "factors/doppler_factor.hpp"
+#include "factors/loss_params.hpp"
+
+namespace threedro::factors {
+
+struct DirectPixelsConfig {
+  double min_range_m = 4.0;   // direct: min_range
+  double max_range_m = 70.0;  // direct: max_range
+};
+
+// Per-scan precomputation (independent of the state).
+struct DirectPixels {
+  bool constant_yaw_rate = false;  // state (vx, vy, w) instead of (vx, vy)
+  core::Pose2 T_world_origin;      // sensor pose at the motion model's origin time
+  // Per row.
+  std::vector<Eigen::Vector2d> u;          // (cos a, sin a)
+  std::vector<Eigen::Vector2d> g_doppler;  // measured - true range = g . v_d
+  std::vector<double> dt_s;                // row time - origin
+  std::vector<double> yaw_rad;             // gyro mode
+  std::vector<Eigen::Matrix2d> A;          // gyro mode: p_i = A_i v
+  std::vector<int> row_begin;              // pixels of row i: [row_begin[i], row_begin[i+1])
+  // Per pixel.
+  std::vector<double> range_m, psi;
+
+  int num_rows() const { return static_cast<int>(u.size()); }
+  int num_pixels() const { return static_cast<int>(psi.size()); }
+};
+
+// Collects the non-zero pixels of scan.image between the configured ranges. `gyro_motion` (per
+// row, same origin) selects the gyro model; nullptr selects the constant-yaw-rate model, whose
+// origin is `origin_us`.
+DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPixelsConfig& config,
+                              const core::ScanMotion* gyro_motion, core::Time_us origin_us,
+                              const core::Pose2& T_world_origin);
+
+// The DRO reference's lateral Doppler velocity bias: the Doppler shift is computed from
+// (vx, vy + b) when vx > 3 m/s, else from (vx, vy + vx b / 3).
+template <typename T>
+void ApplyLateralDopplerBias(double b, T* vx, T* vy) {
+  if (b == 0.0) return;
+  *vy = (*vx > T(3.0)) ? *vy + T(b) : *vy + *vx * T(b / 3.0);
+}
+
+// World position of every pixel for state x (double); for tests, display and the outlier weights.
+std::vector<Eigen::Vector2d> DirectPixelPositions(const DirectPixels& px, const double* x,
+                                                  double vy_bias_mps = 0.0);
+
+// sum_j w_j loss(psi_j, M(x_j)); w_j = 1 unless per-pixel weights are given.
+template <class Loss>
+class DirectScore {
+ public:
+  DirectScore(const DirectPixels* px, const core::MapView& map, Loss loss, double vy_bias_mps = 0.0,
+              const std::vector<double>* weights = nullptr)
+      : px_(px), map_(map), loss_(std::move(loss)), vy_bias_(vy_bias_mps), weights_(weights) {}
+
+  template <typename T>
+  T operator()(const T* x) const {
+    using Vec2 = Eigen::Matrix<T, 2, 1>;
+    const double inv_res = 1.0 / map_.resolution_m;
+    const Eigen::Matrix2d Cw = px_->T_world_origin.C() * inv_res;
+    const Eigen::Vector2d e((px_->T_world_origin.r_m.x() - map_.origin_x_m) * inv_res,
+                            (px_->T_world_origin.r_m.y() - map_.origin_y_m) * inv_res);
+    const Vec2 v(x[0], x[1]);
+    T vdx = x[0], vdy = x[1];
+    ApplyLateralDopplerBias(vy_bias_, &vdx, &vdy);
+    T score(0.0);
+    const int M = px_->num_rows();
+    for (int i = 0; i < M; ++i) {
+      const int b = px_->row_begin[i], end = px_->row_begin[i + 1];
+      if (b == end) continue;
+      // Grid position of pixel j of this row: c + d * r_j.
+      Vec2 d, c;
+      const T shift = px_->g_doppler[i].x() * vdx + px_->g_doppler[i].y() * vdy;
+      if (px_->constant_yaw_rate) {
+        T yaw;
+        Eigen::Matrix<T, 2, 2> A;
+        core::ConstantYawRateMotion(x[2], px_->dt_s[i], &yaw, &A);
+        const Vec2 Ru = core::Rot2(yaw) * px_->u[i].template cast<T>();
+        d = Cw.template cast<T>() * Ru;
+        c = Cw.template cast<T>() * (A * v) + e.template cast<T>() - d * shift;
+      } else {
+        const Eigen::Vector2d dd = Cw * (core::Rot2(px_->yaw_rad[i]) * px_->u[i]);
+        d = dd.template cast<T>();
+        c = (Cw * px_->A[i]).template cast<T>() * v + e.template cast<T>() - d * shift;
+      }
+      for (int j = b; j < end; ++j) {
+        const double r = px_->range_m[j];
+        const T gr = c.x() + d.x() * r, gc = c.y() + d.y() * r;
+        const T m = static_cast<double>(map_.scale) *
+                    core::BilinearSample(map_.data, map_.rows, map_.cols, map_.stride, gr, gc);
+        const T s = loss_(px_->psi[j], m);
+        score += weights_ ? (*weights_)[j] * s : s;
+      }
+    }
+    return score;
+  }
+
+ private:
+  const DirectPixels* px_;
+  core::MapView map_;
+  Loss loss_;
+  double vy_bias_;
+  const std::vector<double>* weights_;
+};
+
+// Everything an objective is built from; pointers must outlive the objective.
+struct ObjectiveInputs {
+  const DirectPixels* pixels = nullptr;  // nullptr: no direct term (dro-d)
+  core::MapView map;
+  const DopplerFactor* doppler = nullptr;  // nullptr: no Doppler term
+  double doppler_weight = 1.0;
+  const std::vector<double>* weights = nullptr;  // per direct pixel (degraded re-solve)
+  double vy_bias_mps = 0.0;
+  LossParams loss_params;
+  int num_parameters = 2;  // 2 (vx, vy) or 3 (vx, vy, yaw rate)
+};
+
+// cost(x) = -(direct score + doppler_weight * Doppler score), for Ceres' GradientProblem.
+template <class Loss>
+struct DroCostFunctor {
+  DroCostFunctor(const ObjectiveInputs& in, Loss loss)
+      : in_(in), direct_(in.pixels, in.map, std::move(loss), in.vy_bias_mps, in.weights) {}
+  template <typename T>
+  bool operator()(const T* x, T* cost) const {
+    T s(0.0);
+    if (in_.pixels != nullptr) s += direct_(x);
+    if (in_.doppler != nullptr) s += in_.doppler_weight * in_.doppler->Score(x);
+    cost[0] = -s;
+    return true;
+  }
+  ObjectiveInputs in_;
+  DirectScore<Loss> direct_;
+};
+
+template <class Loss>
+std::unique_ptr<ceres::FirstOrderFunction> MakeObjectiveFor(const ObjectiveInputs& in) {
+  Loss loss(in.loss_params);
+  if (in.num_parameters == 3) {
+    return std::make_unique<ceres::AutoDiffFirstOrderFunction<DroCostFunctor<Loss>, 3>>(
+        new DroCostFunctor<Loss>(in, loss));
+  }
+  return std::make_unique<ceres::AutoDiffFirstOrderFunction<DroCostFunctor<Loss>, 2>>(
+      new DroCostFunctor<Loss>(in, loss));
+}
+
+// The DRO reference's outlier weights for the degraded re-solve, (1 - min(|M(x_j) - psi_j|, 1))^6,
+// evaluated at state x and then held fixed.
+std::vector<double> OutlierWeights(const DirectPixels& px, const core::MapView& map,
+                                   const double* x, double vy_bias_mps = 0.0);
+
+}  // namespace threedro::factors

@@ -1,0 +1,53 @@
+// Configuration of the DRO velocity pipeline: plain structs with defaults (kiss-icp style) that a
+// YAML file maps onto. Keys follow the DRO reference's config files (estimation:, gp:, radar:,
+// imu:, doppler:, direct:) so an existing DRO config loads; threedro's own keys are
+// estimation: mode, direct: loss / loss_scale / update_margin, solver: ... (docs/dro.md).
+#pragma once
+
+#include <string>
+
+#include "core/radar/local_map.hpp"
+#include "core/radar/preprocess.hpp"
+#include "factors/direct_factor.hpp"
+#include "factors/doppler_factor.hpp"
+#include "solvers/velocity_solver.hpp"
+
+namespace threedro::solvers {
+
+// dro: no gyro, state (vx, vy, yaw rate); dro-g: gyro + direct; dro-d: Doppler only;
+// dro-gd: gyro + direct + Doppler; auto: dro-gd for Doppler radars, dro-g otherwise.
+enum class DroMode { kAuto, kDro, kDroG, kDroD, kDroGD };
+DroMode ParseDroMode(const std::string& name);  // throws core::ConfigError
+std::string DroModeName(DroMode mode);
+
+struct DroConfig {
+  DroMode mode = DroMode::kAuto;
+  // estimation:
+  double max_acceleration_mps2 = 10.0;  // max_acceleration: beyond it the solve is "degraded"
+  bool gyro_bias_estimation = true;     // gyro_bias_estimation (while stationary)
+  double gyro_bias_prior_radps = 0.0;   // gyro_bias_prior (0: none)
+  double vy_bias_prior_mps = 0.0;       // vy_bias_prior: lateral Doppler velocity bias
+  double ang_vel_bias_radps = 0.0;      // ang_vel_bias: subtracted from the dro-mode yaw rate
+  double zero_init_below_mps = 0.75;    // an initial speed below this starts from rest
+  double stationary_below_mps = 0.05;   // speed below this counts as stationary (gyro bias)
+  double gyro_bias_alpha = 0.01;        // running-mean weight once initialised
+  double min_time_bias_init_s = 3.0;    // imu: min_time_bias_init
+  double doppler_weight = 1.0;          // weight of the Doppler score beside the direct score
+  // Preprocessing (gp:, radar:, doppler:) and the Doppler factor.
+  core::PreprocessConfig preprocess;
+  factors::DopplerFactorConfig doppler;
+  // direct:
+  factors::DirectPixelsConfig direct;
+  std::string loss = "dro_cubic";
+  factors::LossParams loss_params;
+  core::LocalMapConfig local_map;
+  double map_update_margin_m = 10.0;  // map cells updated up to direct max_range + this (<0: all)
+  // solver:
+  VelocitySolverConfig solver;
+};
+
+// Loads a YAML file over the defaults (unknown keys are ignored, bad values throw
+// core::ConfigError naming the file and key).
+DroConfig LoadDroConfig(const std::string& path, DroConfig base = {});
+
+}  // namespace threedro::solvers

@@ -1,0 +1,322 @@
+#include "solvers/dro_pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "factors/direct_factor.hpp"
+#include "factors/doppler_factor.hpp"
+#include "factors/losses.hpp"
+#include "solvers/doppler_velocity.hpp"
+
+namespace threedro::solvers {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+// The reference's bound on a plausible yaw rate at a given speed (no-gyro mode): 1 rad/s below
+// 10 m/s, 0.15 rad/s above 20 m/s, linear in between.
+double MaxYawRate(double speed_mps) {
+  if (speed_mps < 10.0) return 1.0;
+  if (speed_mps > 20.0) return 0.15;
+  return 1.0 + (0.15 - 1.0) * (speed_mps - 10.0) / 10.0;
+}
+
+core::LocalMapConfig MapConfig(const DroConfig& c) {
+  core::LocalMapConfig m = c.local_map;
+  m.min_range_m = c.direct.min_range_m;
+  if (c.map_update_margin_m >= 0.0) m.update_range_m = c.direct.max_range_m + c.map_update_margin_m;
+  return m;
+}
+
+}  // namespace
+
+struct DroPipeline::Scan {
+  core::PreprocessedScan pre;
+  std::vector<core::YawRateSample> yaw_rates;  // bias removed
+  core::ScanMotion motion;                     // gyro modes
+  std::unique_ptr<factors::DirectPixels> pixels;
+  std::unique_ptr<factors::DopplerFactor> doppler;
+  core::Pose2 T_world_origin;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();  // (vx, vy, yaw rate)
+  ScanResult result;
+};
+
+DroPipeline::DroPipeline(const DroConfig& config, const Eigen::Matrix3d& C_radar_dmu, bool has_gyro)
+    : config_(config),
+      C_radar_dmu_(C_radar_dmu),
+      has_gyro_(has_gyro),
+      mode_(config.mode),
+      map_(MapConfig(config)) {
+  if ((mode_ == DroMode::kDroG || mode_ == DroMode::kDroGD) && !has_gyro) {
+    throw core::ConfigError("mode " + DroModeName(mode_) + " needs a gyro (imu/ file)");
+  }
+  if (factors::LossRegistry().count(config.loss) == 0) {
+    factors::MakeObjective(config.loss, {});  // throws with the list of known losses
+  }
+  if (config.solver.method != "lbfgs" && config.solver.method != "gradient_ascent") {
+    throw core::ConfigError("unknown solver method '" + config.solver.method + "'");
+  }
+  gyro_bias_radps_ = config.gyro_bias_prior_radps;
+  gyro_bias_initialised_ = config.gyro_bias_prior_radps != 0.0;
+}
+
+core::Pose2 DroPipeline::RelativePose(const Scan& s, core::Time_us t1_us) const {
+  const core::Time_us t0 = s.pre.azimuth_times_us.front();
+  if (UsesGyro() || (mode_ == DroMode::kDroD && has_gyro_)) {
+    return core::GyroRelativePose(s.yaw_rates, s.x.head<2>(), t0, t1_us);
+  }
+  const double w = mode_ == DroMode::kDro ? s.x(2) - config_.ang_vel_bias_radps : 0.0;
+  return core::ConstantYawRatePose(s.x.head<2>(), w, core::UsToS(t1_us - t0));
+}
+
+void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw,
+                          const std::vector<core::ImuSample>& imu) {
+  auto t = std::chrono::steady_clock::now();
+  s->pre = core::Preprocess(raw, config_.preprocess);
+  s->result.times.preprocess_s = Seconds(t);
+  if (mode_ == DroMode::kAuto) mode_ = s->pre.has_doppler ? DroMode::kDroGD : DroMode::kDroG;
+  if (mode_ == DroMode::kDroG && !has_gyro_) {
+    throw core::ConfigError("mode dro-g needs a gyro; use --mode dro for a radar without one");
+  }
+  if (UsesDoppler() && !s->pre.has_doppler) {
+    throw core::ConfigError("mode " + DroModeName(mode_) +
+                            " needs a Doppler (two-chirp) radar: " + raw.source);
+  }
+  t = std::chrono::steady_clock::now();
+  const auto& times = s->pre.azimuth_times_us;
+  s->result.index = count_;
+  s->result.stamp_us = s->pre.stamp_us;
+  s->result.first_azimuth_us = times.front();
+  s->result.last_azimuth_us = times.back();
+  const bool gyro = has_gyro_ && mode_ != DroMode::kDro;
+  if (gyro) {
+    if (imu.empty()) throw core::DataError(raw.source, 0, "no gyro samples around this scan");
+    s->yaw_rates = core::RadarYawRates(imu, C_radar_dmu_, gyro_bias_radps_);
+    s->motion = core::GyroScanMotion(s->yaw_rates, times.front(), times);
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& y : s->yaw_rates) {
+      if (y.t_us >= times.front() && y.t_us <= times.back()) {
+        sum += y.yaw_rate_radps;
+        ++n;
+      }
+    }
+    s->result.yaw_rate_radps = n > 0 ? sum / n : 0.0;
+    s->result.yaw_rates = s->yaw_rates;
+  }
+  s->result.gyro_bias_radps = gyro_bias_radps_;
+  // Pose of this scan's origin from the previous scan's motion.
+  if (prev_) {
+    s->T_world_origin = prev_->T_world_origin * RelativePose(*prev_, times.front());
+  }
+  if (UsesDirect()) {
+    s->pixels = std::make_unique<factors::DirectPixels>(
+        factors::MakeDirectPixels(s->pre, config_.direct, UsesGyro() ? &s->motion : nullptr,
+                                  times.front(), s->T_world_origin));
+    s->result.num_direct_pixels = s->pixels->num_pixels();
+  }
+  if (mode_ == DroMode::kDroGD) {
+    factors::DopplerFactorConfig dc = config_.doppler;
+    dc.vy_bias_mps = config_.vy_bias_prior_mps;
+    s->doppler = std::make_unique<factors::DopplerFactor>(s->pre, dc);
+    s->result.num_doppler_pixels = s->doppler->num_pixels();
+  }
+  s->result.times.setup_s = Seconds(t);
+}
+
+void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guards) {
+  const auto t = std::chrono::steady_clock::now();
+  Eigen::Vector3d x0 = x_init;
+  if (x0.head<2>().norm() < config_.zero_init_below_mps) {
+    s->result.zero_init = x0.head<2>().norm() > 0.0;
+    x0.setZero();
+  }
+  s->x = x0;
+  s->result.degraded = false;
+  if (mode_ == DroMode::kDroD) {
+    DopplerVelocityConfig dc;
+    dc.factor = config_.doppler;
+    dc.factor.vy_bias_mps = config_.vy_bias_prior_mps;
+    dc.v_init_mps = x0.head<2>();
+    dc.zero_init_below_mps = config_.zero_init_below_mps;
+    DopplerVelocityReport rep;
+    s->x.head<2>() = EstimateDopplerVelocity(s->pre, dc, &rep);
+    s->result.solve.iterations = rep.iterations;
+    s->result.solve.initial_cost = -rep.initial_score;
+    s->result.solve.final_cost = -rep.final_score;
+    s->result.solve.converged = rep.converged;
+    s->result.solve.termination = rep.message;
+    s->result.num_doppler_pixels = rep.num_pixels;
+  } else if (map_.empty() && s->doppler == nullptr) {
+    // Nothing to register against yet: keep the seed (the reference does the same).
+    s->result.registered = false;
+    s->result.solve = SolveReport{};
+    s->result.solve.termination = "skipped: empty local map";
+  } else {
+    factors::ObjectiveInputs in;
+    in.pixels = map_.empty() ? nullptr : s->pixels.get();
+    in.map = map_.RegistrationView();
+    in.doppler = s->doppler.get();
+    in.doppler_weight = config_.doppler_weight;
+    in.vy_bias_mps = s->doppler ? config_.vy_bias_prior_mps : 0.0;
+    in.loss_params = config_.loss_params;
+    const bool three = mode_ == DroMode::kDro && in.pixels != nullptr;
+    in.num_parameters = three ? 3 : 2;
+    double x[3] = {x0(0), x0(1), three ? x0(2) : 0.0};
+    s->result.solve = SolveVelocity(factors::MakeObjective(config_.loss, in), x, config_.solver);
+    s->x = Eigen::Vector3d(x[0], x[1], three ? x[2] : 0.0);
+
+    // Guards: an implausible change of speed (or yaw rate without gyro) marks a degraded solve,
+    // re-run from the seed with the reference's outlier weights (taken at the seed, then fixed).
+    if (allow_guards && in.pixels != nullptr) {
+      const double dt =
+          core::UsToS(s->pre.azimuth_times_us.back() - s->pre.azimuth_times_us.front());
+      const double speed = s->x.head<2>().norm();
+      bool bad = have_prev_speed_ &&
+                 std::abs(speed - prev_speed_mps_) > config_.max_acceleration_mps2 * dt;
+      if (three && std::abs(s->x(2)) > MaxYawRate(speed)) bad = true;
+      if (bad) {
+        s->result.degraded = true;
+        const std::vector<double> w =
+            factors::OutlierWeights(*in.pixels, in.map, x0.data(), in.vy_bias_mps);
+        in.weights = &w;
+        double xr[3] = {x0(0), x0(1), three ? x0(2) : 0.0};
+        const SolveReport again =
+            SolveVelocity(factors::MakeObjective(config_.loss, in), xr, config_.solver);
+        s->x = Eigen::Vector3d(xr[0], xr[1], three ? xr[2] : 0.0);
+        s->result.solve.iterations += again.iterations;
+        s->result.solve.evaluations += again.evaluations;
+        s->result.solve.final_cost = again.final_cost;
+        s->result.solve.converged = again.converged;
+        s->result.solve.termination = "degraded re-solve; " + again.termination;
+      }
+      if (three && prev_ && std::abs(s->x(2)) > MaxYawRate(s->x.head<2>().norm())) {
+        s->x(2) = prev_->x(2);  // as the reference: keep the previous yaw rate
+      }
+    }
+  }
+  s->result.times.solve_s += Seconds(t);
+}
+
+void DroPipeline::UpdateMap(const Scan& s) {
+  if (!UsesDirect()) return;
+  const auto t = std::chrono::steady_clock::now();
+  const int M = s.pre.num_azimuths();
+  core::PlacedScan placed;
+  placed.image = &s.pre.image;
+  placed.azimuth0_rad = s.pre.azimuths_rad.front();
+  placed.resolution_m = s.pre.resolution_m;
+  placed.range_offset_m = s.pre.range_offset_m;
+  placed.T_world_sensor.resize(M);
+  placed.range_shift_m.resize(M);
+  const Eigen::Vector2d v = s.x.head<2>();
+  double vdx = v.x(), vdy = v.y();
+  if (s.doppler) factors::ApplyLateralDopplerBias(config_.vy_bias_prior_mps, &vdx, &vdy);
+  for (int i = 0; i < M; ++i) {
+    core::Pose2 T_origin_i;
+    if (s.pixels->constant_yaw_rate) {
+      T_origin_i = core::ConstantYawRatePose(v, s.x(2), s.pixels->dt_s[i]);
+    } else {
+      T_origin_i.yaw_rad = s.motion.yaw_rad[i];
+      T_origin_i.r_m = s.motion.A[i] * v;
+    }
+    placed.T_world_sensor[i] = s.T_world_origin * T_origin_i;
+    placed.range_shift_m[i] = s.pixels->g_doppler[i].dot(Eigen::Vector2d(vdx, vdy));
+  }
+  map_.Update(placed, placed.T_world_sensor[M / 2]);
+  const_cast<Scan&>(s).result.times.map_s += Seconds(t);
+}
+
+void DroPipeline::UpdateGyroBias(const Scan& s) {
+  if (!UsesGyro() || !config_.gyro_bias_estimation) return;
+  if (s.x.head<2>().norm() >= config_.stationary_below_mps || s.yaw_rates.empty()) return;
+  // Raw yaw rates (add back the bias in use) inside the scan.
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& y : s.yaw_rates) {
+    if (y.t_us >= s.result.first_azimuth_us && y.t_us <= s.result.last_azimuth_us) {
+      sum += y.yaw_rate_radps + s.result.gyro_bias_radps;
+      ++n;
+    }
+  }
+  if (n == 0) return;
+  const double mean = sum / n;
+  if (!gyro_bias_initialised_) {
+    gyro_bias_sum_ += sum;
+    gyro_bias_time_s_ += core::UsToS(s.result.last_azimuth_us - s.result.first_azimuth_us);
+    gyro_bias_count_ += n;
+    if (gyro_bias_time_s_ >= config_.min_time_bias_init_s) {
+      gyro_bias_radps_ = gyro_bias_sum_ / gyro_bias_count_;
+      gyro_bias_initialised_ = true;
+    }
+  } else if (std::abs(mean - gyro_bias_radps_) <= 2.0 * std::abs(gyro_bias_radps_) ||
+             gyro_bias_radps_ == 0.0) {
+    gyro_bias_radps_ =
+        config_.gyro_bias_alpha * mean + (1.0 - config_.gyro_bias_alpha) * gyro_bias_radps_;
+  }
+}
+
+void DroPipeline::Emit(Scan* s) {
+  s->result.v_mps = s->x.head<2>();
+  if (mode_ == DroMode::kDro) s->result.yaw_rate_radps = s->x(2);
+  s->result.T_world_stamp = s->T_world_origin * RelativePose(*s, s->pre.stamp_us);
+  if (callback_) callback_(s->result);
+}
+
+void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::ImuSample>& imu) {
+  auto s = std::make_unique<Scan>();
+  Prepare(s.get(), raw, imu);
+  const Eigen::Vector3d seed = prev_ ? prev_->x : Eigen::Vector3d::Zero();
+  Solve(s.get(), seed, /*allow_guards=*/count_ > 1);
+
+  if (count_ == 1 && pending_first_ && UsesDirect() && s->result.registered) {
+    // Bootstrap: scan 0 had no map, so give it scan 1's velocity, rebuild the map from it and
+    // re-solve scan 1 against the better map.
+    Scan& first = *pending_first_;
+    first.x = s->x;
+    map_ = core::LocalMap(MapConfig(config_));
+    UpdateMap(first);
+    s->T_world_origin = first.T_world_origin * RelativePose(first, s->pre.azimuth_times_us.front());
+    s->pixels->T_world_origin = s->T_world_origin;
+    Solve(s.get(), s->x, /*allow_guards=*/false);
+  }
+  if (count_ == 1 && pending_first_) {
+    if (UsesDirect() && s->result.registered) {
+      pending_first_->result.solve.termination = "bootstrapped: velocity of scan 1";
+    }
+    Emit(pending_first_.get());
+    pending_first_.reset();
+  }
+  UpdateMap(*s);
+  UpdateGyroBias(*s);
+  if (!(s->result.degraded)) {
+    prev_speed_mps_ = s->x.head<2>().norm();
+    have_prev_speed_ = true;
+  }
+  ++count_;
+  if (count_ == 1) {
+    pending_first_ = std::make_unique<Scan>();
+    // Keep scan 0 for the bootstrap (moved: prev_ only needs what RelativePose reads).
+    *pending_first_ = std::move(*s);
+    prev_.reset(new Scan());
+    prev_->pre.azimuth_times_us = pending_first_->pre.azimuth_times_us;
+    prev_->yaw_rates = pending_first_->yaw_rates;
+    prev_->T_world_origin = pending_first_->T_world_origin;
+    prev_->x = pending_first_->x;
+    return;
+  }
+  Emit(s.get());
+  prev_ = std::move(s);
+}
+
+void DroPipeline::Finish() {
+  if (pending_first_) {
+    Emit(pending_first_.get());
+    pending_first_.reset();
+  }
+}
+
+}  // namespace threedro::solvers

@@ -1,0 +1,115 @@
+// The per-scan DRO pipeline (kiss-icp style): preprocess -> motion model -> direct / Doppler
+// objective -> solve (+ guards) -> local-map update -> pose at the scan's file-name time.
+//
+// Usage:
+//   DroPipeline dro(config, C_radar_dmu, /*has_gyro=*/true);
+//   dro.SetCallback([](const ScanResult& r) { ... });   // velocities, poses, gyro used
+//   for (i ...) dro.Process(sequence.LoadScan(i), sequence.ImuBetween(t_prev_first, t_last));
+//   dro.Finish();
+// Results are emitted in scan order. The first scan's result is emitted after the second scan:
+// its velocity is unknown until there is a map (the pipeline then bootstraps v_0 = v_1, rebuilds
+// the map from scan 0 with it and re-solves scan 1).
+//
+// Frames: the odometry (world) frame is the sensor frame at the first scan's first azimuth; the
+// motion model of each scan has its origin at the scan's first azimuth time, and the pose is
+// reported at the file-name time (whichever azimuth that is). docs/conventions.md, "Motion model
+// and local map frames".
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/radar/local_map.hpp"
+#include "core/radar/motion_model.hpp"
+#include "core/radar/preprocess.hpp"
+#include "core/types.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/velocity_solver.hpp"
+
+namespace threedro::solvers {
+
+struct StageTimes {
+  double preprocess_s = 0.0;
+  double setup_s = 0.0;  // motion model, pixel precomputation, Doppler factor
+  double solve_s = 0.0;
+  double map_s = 0.0;
+};
+
+struct ScanResult {
+  size_t index = 0;
+  core::Time_us stamp_us = 0;  // file-name time
+  core::Time_us first_azimuth_us = 0;
+  core::Time_us last_azimuth_us = 0;
+  Eigen::Vector2d v_mps = Eigen::Vector2d::Zero();  // planar body velocity, radar frame
+  double yaw_rate_radps = 0.0;  // dro: estimated; gyro modes: mean gyro yaw rate over the scan
+  // Sensor pose at stamp_us in the odometry frame (see the frames note above).
+  core::Pose2 T_world_stamp;
+  // Gyro yaw rates (radar z, bias removed) used for this scan and the gap before it; empty
+  // without gyro. The raw IMU samples are the caller's.
+  std::vector<core::YawRateSample> yaw_rates;
+  double gyro_bias_radps = 0.0;
+  SolveReport solve;
+  bool degraded = false;   // the acceleration (or yaw-rate) guard fired; re-solved with weights
+  bool zero_init = false;  // the seed was below zero_init_below and started from rest
+  bool registered = true;  // false for a scan with nothing to register against
+  int num_direct_pixels = 0;
+  int num_doppler_pixels = 0;
+  StageTimes times;
+};
+
+class DroPipeline {
+ public:
+  using Callback = std::function<void(const ScanResult&)>;
+
+  // C_radar_dmu rotates DMU gyro vectors into the radar frame (Calibration::T_radar_dmu()).
+  // Throws core::ConfigError when the mode needs a gyro and has_gyro is false, or the loss/solver
+  // names are unknown.
+  DroPipeline(const DroConfig& config, const Eigen::Matrix3d& C_radar_dmu, bool has_gyro);
+
+  void SetCallback(Callback cb) { callback_ = std::move(cb); }
+
+  // Processes one scan. `imu`: samples from at least the previous scan's first azimuth to this
+  // scan's last azimuth (ignored without a gyro). Throws DataError on bad scans.
+  void Process(const core::RadarScan& scan, const std::vector<core::ImuSample>& imu);
+  // Emits what is still pending (a single-scan run).
+  void Finish();
+
+  DroMode mode() const { return mode_; }  // resolved on the first scan when configured auto
+  const DroConfig& config() const { return config_; }
+  const core::LocalMap& local_map() const { return map_; }
+  double gyro_bias_radps() const { return gyro_bias_radps_; }
+
+ private:
+  struct Scan;  // per-scan working state
+  bool UsesGyro() const { return mode_ == DroMode::kDroG || mode_ == DroMode::kDroGD; }
+  bool UsesDirect() const { return mode_ != DroMode::kDroD; }
+  bool UsesDoppler() const { return mode_ == DroMode::kDroD || mode_ == DroMode::kDroGD; }
+  void Prepare(Scan* s, const core::RadarScan& raw, const std::vector<core::ImuSample>& imu);
+  void Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guards);
+  void UpdateMap(const Scan& s);
+  core::Pose2 RelativePose(const Scan& s, core::Time_us t1_us) const;  // from s's origin
+  void UpdateGyroBias(const Scan& s);
+  void Emit(Scan* s);
+
+  DroConfig config_;
+  Eigen::Matrix3d C_radar_dmu_;
+  bool has_gyro_;
+  DroMode mode_;
+  core::LocalMap map_;
+  Callback callback_;
+  std::unique_ptr<Scan> prev_, pending_first_;
+  size_t count_ = 0;
+  double gyro_bias_radps_ = 0.0;
+  double gyro_bias_sum_ = 0.0;
+  double gyro_bias_time_s_ = 0.0;
+  long gyro_bias_count_ = 0;
+  bool gyro_bias_initialised_ = false;
+  double prev_speed_mps_ = 0.0;
+  bool have_prev_speed_ = false;
+};
+
+}  // namespace threedro::solvers

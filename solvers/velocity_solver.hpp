@@ -1,0 +1,39 @@
+// Maximises a per-scan velocity score (given as a Ceres FirstOrderFunction returning -score).
+// Two methods:
+//   "lbfgs"            Ceres GradientProblemSolver, LBFGS with a Wolfe line search (default);
+//   "gradient_ascent"  the DRO reference's normalised gradient ascent with step halving (first
+//                      step optimisation_first_step, at most 250 iterations), for parity runs.
+// docs/dro.md compares the two.
+#pragma once
+
+#include <ceres/first_order_function.h>
+
+#include <memory>
+#include <string>
+
+namespace threedro::solvers {
+
+struct VelocitySolverConfig {
+  std::string method = "lbfgs";
+  int max_iterations = 250;
+  double first_step = 0.1;            // gradient ascent: initial step length (state units)
+  double function_tolerance = 1e-6;   // relative score change
+  double parameter_tolerance = 1e-5;  // gradient ascent: stop when the step falls below this
+  double gradient_tolerance = 1e-10;  // lbfgs
+};
+
+struct SolveReport {
+  int iterations = 0;
+  int evaluations = 0;
+  double initial_cost = 0.0;  // -score at the initial state
+  double final_cost = 0.0;    // -score at the solution
+  std::string termination;    // "converged", "no_convergence", "failure" + Ceres' message
+  bool converged = false;
+};
+
+// Solves in place: x holds the initial state and receives the solution. Throws
+// core::ConfigError on an unknown method.
+SolveReport SolveVelocity(std::unique_ptr<ceres::FirstOrderFunction> objective, double* x,
+                          const VelocitySolverConfig& config);
+
+}  // namespace threedro::solvers
