@@ -87,28 +87,32 @@ Sequence Sequence::Open(const std::string& dir, const SequenceOptions& options) 
   const fs::path poses = root / "applanix" / "radar_poses.csv";
   if (IsFile(poses)) seq.ground_truth_ = ReadPosesCsv(poses.string());
 
-  // Calibration.
+  // Calibration: every file present is loaded. The loaded IMU decides which files are needed
+  // to bring it into the radar frame (the DMU needs all three, the Applanix IMU, or none, the
+  // first two); has_calibration() and require_calibration refer to those.
   const fs::path calib = root / "calib";
   struct Item {
     const char* file;
     Matrix4d* T;
+    bool needed;
   };
-  const Item items[] = {{"T_radar_lidar.txt", &seq.calibration_.T_radar_lidar},
-                        {"T_applanix_lidar.txt", &seq.calibration_.T_applanix_lidar},
-                        {"T_applanix_dmu.txt", &seq.calibration_.T_applanix_dmu}};
-  bool all = true;
+  const bool dmu_loaded = source == "dmu" || source == "dmu_infilled";
+  const Item items[] = {{"T_radar_lidar.txt", &seq.calibration_.T_radar_lidar, true},
+                        {"T_applanix_lidar.txt", &seq.calibration_.T_applanix_lidar, true},
+                        {"T_applanix_dmu.txt", &seq.calibration_.T_applanix_dmu, dmu_loaded}};
+  bool complete = true;
   for (const Item& item : items) {
     const fs::path p = calib / item.file;
     if (IsFile(p)) {
       *item.T = ReadCalibTxt(p.string());
-    } else {
-      all = false;
+    } else if (item.needed) {
+      complete = false;
       if (options.require_calibration) {
         throw DataError(p.string(), 0, "calibration file not found (require_calibration is set)");
       }
     }
   }
-  seq.has_calibration_ = all;
+  seq.has_calibration_ = complete;
   return seq;
 }
 

@@ -28,7 +28,8 @@ struct SequenceOptions {
   // "applanix" (applanix/imu.csv), "none", or "auto" (dmu when present, else applanix, else none).
   // An explicitly named source must exist (DataError otherwise).
   std::string imu_source = "auto";
-  bool require_calibration = false;  // throw when calib/ files are missing
+  // Throw when a calib/ file that has_calibration() needs is missing.
+  bool require_calibration = false;
 };
 
 class Sequence {
@@ -62,8 +63,9 @@ class Sequence {
   // The ground-truth row with exactly this time, if any.
   std::optional<GroundTruthPose> GroundTruthAt(Time_us t_us) const;
 
-  // True when all three calib files were found (T_radar_dmu needs them all); files that are
-  // present are loaded either way, missing ones stay identity.
+  // True when the calib files that bring the loaded IMU into the radar frame were found:
+  // T_radar_lidar.txt and T_applanix_lidar.txt, plus T_applanix_dmu.txt when a DMU file is
+  // loaded. Every file present is loaded either way; missing ones stay identity.
   bool has_calibration() const { return has_calibration_; }
   const Calibration& calibration() const { return calibration_; }
 

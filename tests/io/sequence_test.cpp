@@ -211,6 +211,26 @@ TEST(SequenceBadInput, MissingCalibrationWithRequireCalibration) {
                   {"calib/T_applanix_dmu.txt", "calibration file not found"});
 }
 
+TEST(Sequence, OlderBoreasNeedsNoDmuCalibration) {
+  // Older Boreas: Applanix IMU and no T_applanix_dmu.txt; the two lidar transforms suffice.
+  TinySequence ts;
+  fs::remove(ts.dir / "imu" / "dmu_imu.csv");
+  fs::remove(ts.dir / "calib" / "T_applanix_dmu.txt");
+  std::ofstream(ts.dir / "applanix" / "imu.csv")
+      << "GPSTime,angvel_z,angvel_y,angvel_x,accelz,accely,accelx\n"
+      << "1733239501.859565,0.3,0.2,0.1,9.8,0,0\n";
+  SequenceOptions o;
+  o.require_calibration = true;
+  const Sequence seq = Sequence::Open(ts.dir.string(), o);
+  EXPECT_EQ(seq.imu_source(), "applanix");
+  EXPECT_TRUE(seq.has_calibration());
+  EXPECT_EQ(seq.calibration().T_applanix_dmu, Matrix4d::Identity());
+  fs::remove(ts.dir / "calib" / "T_applanix_lidar.txt");
+  ExpectDataError([&] { Sequence::Open(ts.dir.string(), o); },
+                  {"calib/T_applanix_lidar.txt", "calibration file not found"});
+  EXPECT_FALSE(Sequence::Open(ts.dir.string()).has_calibration());
+}
+
 TEST(SequenceBadInput, EmptyRadarFolder) {
   TempDir tmp;
   fs::create_directories(tmp.path() / "seq" / "radar");
