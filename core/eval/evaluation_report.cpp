@@ -31,6 +31,18 @@ std::string Pad(const std::string& s, size_t width) {
   return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
 }
 
+// Column padding leaves trailing blanks; strip them line by line.
+std::string StripTrailingBlanks(const std::string& text) {
+  std::string out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    line.erase(line.find_last_not_of(' ') + 1);
+    out += line + "\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string FormatEvaluationTable(const EvaluationReport& report, bool per_length) {
@@ -42,7 +54,11 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
   if (!report.lengths_m.empty()) {
     os << Fixed(report.lengths_m.front(), 0) << ".." << Fixed(report.lengths_m.back(), 0) << " m";
   }
-  os << ")\n\n";
+  os << ")\n";
+  os << (report.mode == OdometryMode::kSE2
+             ? "se2: ground truth flattened (z = 0, roll/pitch rounded to multiples of pi), error "
+               "projected onto the plane\n\n"
+             : "se3: full ground truth of the sensor frame\n\n");
   os << Pad("sequence", w) << Pad("route", 12) << Pad("t / r", 16) << Pad("t [%]", 12)
      << Pad("r [deg/m]", 12) << Pad("segments", 10) << Pad("rows", 7) << "dropped\n";
   for (const auto& s : report.sequences) {
@@ -56,7 +72,8 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
   os << Pad("average", w) << Pad("", 12)
      << Pad(PaperForm(report.t_err_percent, report.r_err_deg_per_m), 16)
      << Pad(Fixed(report.t_err_percent, 4), 12) << Pad(Fixed(report.r_err_deg_per_m, 6), 12)
-     << "(mean over " << report.sequences.size() << " sequences)\n";
+     << "(mean over " << report.sequences.size()
+     << (report.sequences.size() == 1 ? " sequence)\n" : " sequences)\n");
 
   if (per_length) {
     os << "\nper segment length (t / r):\n" << Pad("sequence", w);
@@ -86,10 +103,13 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
       os << Pad(r.route, 14) << Pad(std::to_string(r.num_sequences), 11)
          << PaperForm(r.t_err_percent, r.r_err_deg_per_m) << "\n";
     }
-    os << Pad("average", 14) << Pad(std::to_string(report.routes.size()) + " routes", 11)
+    os << Pad("average", 14)
+       << Pad(std::to_string(report.routes.size()) +
+                  (report.routes.size() == 1 ? " route" : " routes"),
+              11)
        << PaperForm(report.route_mean_t_err_percent, report.route_mean_r_err_deg_per_m) << "\n";
   }
-  return os.str();
+  return StripTrailingBlanks(os.str());
 }
 
 std::string EvaluationCsv(const EvaluationReport& report) {

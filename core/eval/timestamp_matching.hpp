@@ -16,7 +16,12 @@ struct DroppedRows {
   int count = 0;
   Time_us first_us = 0;  // time range of the dropped rows (meaningful when count > 0)
   Time_us last_us = 0;
-  // "none" or "N rows, t = a .. b us".
+  // Where they lie relative to the matched rows: before the first pair, between pairs (gaps),
+  // after the last pair (all count as `before` when nothing matched).
+  int before = 0;
+  int inside = 0;
+  int after = 0;
+  // "none" or "N rows (b before, i inside, a after the matched span), t = first .. last us".
   std::string Describe() const;
 };
 

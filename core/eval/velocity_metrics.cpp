@@ -50,9 +50,18 @@ VelocityErrorStats EvaluateVelocity(const std::vector<VelocityRecord>& estimate,
     Eigen::Vector3d v_gt;
     bool interpolated = false;
     if (!GroundTruthBodyVelocityAt(gt, r.scan_us, options, &v_gt, &interpolated)) {
-      if (stats.dropped.count == 0) stats.dropped.first_us = r.scan_us;
-      stats.dropped.last_us = r.scan_us;
-      ++stats.dropped.count;
+      DroppedRows& d = stats.dropped;
+      if (d.count == 0) d.first_us = r.scan_us;
+      d.last_us = r.scan_us;
+      ++d.count;
+      // Relative to the ground truth's time span.
+      if (gt.empty() || r.scan_us < gt.front().t_us) {
+        ++d.before;
+      } else if (r.scan_us > gt.back().t_us) {
+        ++d.after;
+      } else {
+        ++d.inside;
+      }
       continue;
     }
     const Eigen::Vector3d e = r.v_mps - v_gt;

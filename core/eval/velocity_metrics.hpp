@@ -24,7 +24,9 @@ struct VelocityErrorStats {
   Eigen::Vector3d mean_mps = Eigen::Vector3d::Zero();
   int num_used = 0;          // records compared
   int num_interpolated = 0;  // of which the ground truth was interpolated
-  DroppedRows dropped;       // records outside the ground truth's time range (or not exact)
+  // Records not compared: outside the ground truth's time span (before / after) or, with
+  // interpolation off, between rows (inside).
+  DroppedRows dropped;
 };
 
 // Ground-truth body velocity (GroundTruthPose::v_sensor_mps) at t_us: a row's value when a row is

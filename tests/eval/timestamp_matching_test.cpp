@@ -19,7 +19,14 @@ TEST(TimestampMatching, PairsEqualTimesAndReportsTheRest) {
   EXPECT_EQ(m.gt_unmatched.count, 3);  // 100, 400, 600
   EXPECT_EQ(m.gt_unmatched.first_us, 100);
   EXPECT_EQ(m.gt_unmatched.last_us, 600);
-  EXPECT_EQ(m.pred_dropped.Describe(), "5 rows, t = 50 .. 800 us");
+  EXPECT_EQ(m.pred_dropped.before, 2);
+  EXPECT_EQ(m.pred_dropped.inside, 1);
+  EXPECT_EQ(m.pred_dropped.after, 2);
+  EXPECT_EQ(m.gt_unmatched.before, 1);
+  EXPECT_EQ(m.gt_unmatched.inside, 1);
+  EXPECT_EQ(m.gt_unmatched.after, 1);
+  EXPECT_EQ(m.pred_dropped.Describe(),
+            "5 rows (2 before, 1 inside, 2 after the matched span), t = 50 .. 800 us");
   EXPECT_EQ(DroppedRows{}.Describe(), "none");
 }
 
@@ -42,6 +49,7 @@ TEST(TimestampMatching, EmptyInputs) {
   const TimestampMatch m = MatchTimestamps({}, {1, 2}, 0);
   EXPECT_TRUE(m.gt_index.empty());
   EXPECT_EQ(m.pred_dropped.count, 2);
+  EXPECT_EQ(m.pred_dropped.before, 2);
   EXPECT_EQ(MatchTimestamps({1, 2, 3}, {}, 0).gt_unmatched.count, 3);
 }
 

@@ -60,6 +60,7 @@ TEST(VelocityMetrics, RmseAndMeanPerAxis) {
   EXPECT_EQ(s.num_interpolated, 0);
   EXPECT_EQ(s.dropped.count, 1);
   EXPECT_EQ(s.dropped.first_us, outside.scan_us);
+  EXPECT_EQ(s.dropped.after, 1);
   EXPECT_NEAR(s.mean_mps.x(), 0.1, 1e-12);
   EXPECT_NEAR(s.rmse_mps.x(), std::sqrt(0.05), 1e-12);
   EXPECT_NEAR(s.mean_mps.y(), 0.0, 1e-12);

@@ -1,0 +1,79 @@
+// `threedro evaluate`: KITTI odometry errors of <sequence>.txt predictions against Boreas ground
+// truth, computed as the Boreas devkit does (core/eval, docs/evaluator.md).
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "apps/command.hpp"
+#include "apps/common_flags.hpp"
+#include "core/error.hpp"
+#include "core/eval/evaluation_report.hpp"
+#include "core/eval/odometry_evaluation.hpp"
+#include "core/io/csv_io.hpp"
+
+DEFINE_string(pred, "", "folder of <sequence>.txt odometry results (rows: t_us + 3x4 of T_k_0)");
+DEFINE_string(routes, "",
+              "sequence -> route table (CSV `sequence,route`); default: the repository's "
+              "data/routes/boreas_rt_routes.csv");
+DEFINE_string(route_csv, "", "also write the per-route averages as CSV to this file");
+DEFINE_string(sequences, "",
+              "comma-separated sequences to evaluate (default: every *.txt in --pred); a missing "
+              "prediction is an error");
+DEFINE_bool(per_length, false, "also print the errors per segment length (100 .. 800 m)");
+DEFINE_int32(eval_step, 4, "a segment starts at every N-th frame (4 = devkit radar benchmark)");
+DEFINE_int64(match_tol_us, 0,
+             "prediction and ground-truth rows pair when their times differ by at most this [us]");
+
+namespace {
+
+namespace core = threedro::core;
+
+std::vector<std::string> SplitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+int RunEvaluate() {
+  core::EvaluationRequest request;
+  request.pred_dir = FLAGS_pred;
+  request.gt_root = FLAGS_gt;
+  request.sequences = SplitComma(FLAGS_sequences);
+  if (FLAGS_mode.empty()) throw core::ConfigError("evaluate: --mode se3|se2 is required");
+  request.options.mode = core::ParseOdometryMode(FLAGS_mode);
+  request.options.kitti.step_size = FLAGS_eval_step;
+  request.options.match_tolerance_us = FLAGS_match_tol_us;
+  if (FLAGS_eval_step < 1) throw core::ConfigError("evaluate: --eval_step must be >= 1");
+  if (!FLAGS_routes.empty()) {
+    request.routes_file = FLAGS_routes;  // given explicitly: must exist (reader throws)
+  } else {
+    const std::filesystem::path def =
+        std::filesystem::path(THREEDRO_SOURCE_DIR) / "data" / "routes" / "boreas_rt_routes.csv";
+    if (std::filesystem::exists(def)) {
+      request.routes_file = def.string();
+    } else {
+      std::cerr << "threedro evaluate: route table " << def
+                << " not found; every route is 'unknown' (use --routes)\n";
+    }
+  }
+
+  const core::EvaluationReport report = core::RunEvaluation(request);
+  std::cout << core::FormatEvaluationTable(report, FLAGS_per_length);
+  if (!FLAGS_csv.empty()) core::WriteFileAtomic(FLAGS_csv, core::EvaluationCsv(report));
+  if (!FLAGS_route_csv.empty()) core::WriteFileAtomic(FLAGS_route_csv, core::RouteCsv(report));
+  return 0;
+}
+
+}  // namespace
+
+THREEDRO_REGISTER_COMMAND("evaluate",
+                          "KITTI odometry errors (as the Boreas devkit) of predictions vs ground "
+                          "truth",
+                          "--pred DIR --gt ROOT --mode se3|se2 [--csv FILE] [--routes FILE]",
+                          {"pred", "gt", "mode", "csv", "routes", "route_csv", "sequences",
+                           "per_length", "eval_step", "match_tol_us"},
+                          RunEvaluate);
