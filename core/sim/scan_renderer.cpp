@@ -1,0 +1,352 @@
+#include "core/sim/scan_renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "core/io/radar_png.hpp"
+
+namespace threedro::core::sim {
+
+namespace {
+
+std::uint64_t Mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+// Unit exponential variate (the power of a Rayleigh amplitude) from a hash.
+double Exponential(std::uint64_t h) {
+  const double u = (static_cast<double>(Mix(h) >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  return -std::log(u);
+}
+double WrapPi(double a) {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a < 0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+// Small fast generator for per-bin noise (one stream per row).
+struct SplitMix {
+  std::uint64_t s;
+  double Exp() {
+    s += 0x9e3779b97f4a7c15ULL;
+    std::uint64_t z = s;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return -std::log((static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0));
+  }
+};
+
+struct RowState {
+  Eigen::Matrix3d Ct;  // C_radar_enu
+  Eigen::Vector3d p, v;
+  double azimuth, cos_a, sin_a;
+  int sign;
+};
+
+// One target as seen in one scan: ENU position at the mid-scan time and its velocity.
+struct Item {
+  const Scatterer* s;
+  Eigen::Vector3d p_mid;
+  Eigen::Vector3d v;
+  Eigen::Vector2d normal;
+};
+
+struct Contribution {
+  float r_meas;  // measured (Doppler-shifted) range
+  float power;
+  int cell;  // occlusion cell of the true range
+};
+
+constexpr int kKernelHalf = 3;
+constexpr int kKernelSteps = 32;
+
+}  // namespace
+
+RadarScan RenderScan(const Trajectory& trajectory, const World& world,
+                     const RadarModelConfig& radar, const BeamPattern& beam, Time_us t_first_us,
+                     const RenderOptions& options) {
+  const int N = radar.num_azimuths;
+  const int B = radar.num_bins();
+  const double res = radar.resolution_m;
+  const double beta = radar.doppler.beta_s();
+  const double max_r = radar.max_range_m;
+  const double dA = 2.0 * M_PI / N;
+
+  RadarScan scan;
+  scan.stamp_us = t_first_us;
+  scan.resolution_m = res;
+  scan.range_offset_m = radar.range_offset_m;
+  scan.byte10_meaning = radar.alternating_chirps ? RadarByte10::kChirp : RadarByte10::kValid;
+  scan.azimuth_times_us.resize(N);
+  scan.encoders.resize(N);
+  scan.azimuths_rad.resize(N);
+  scan.byte10.resize(N);
+
+  std::vector<RowState> rows(N);
+  for (int i = 0; i < N; ++i) {
+    const Time_us t = t_first_us + static_cast<Time_us>(i) * radar.azimuth_period_us;
+    scan.azimuth_times_us[i] = t;
+    scan.encoders[i] = static_cast<std::uint16_t>((radar.encoder_first + i * radar.encoder_step) %
+                                                  radar.encoder_size);
+    scan.azimuths_rad[i] = radar.AzimuthOfRow_rad(i);
+    scan.byte10[i] = radar.ChirpByteOfRow(i);
+    const TrajectoryState st = trajectory.At(t);
+    RowState& r = rows[i];
+    r.Ct = st.C_enu_radar.transpose();
+    r.p = st.p_enu_m;
+    r.v = st.v_enu_mps;
+    r.azimuth = scan.azimuths_rad[i];
+    r.cos_a = std::cos(r.azimuth);
+    r.sin_a = std::sin(r.azimuth);
+    r.sign = radar.DopplerSignOfRow(i);
+  }
+  const Time_us t_mid = t_first_us + static_cast<Time_us>(N / 2) * radar.azimuth_period_us;
+  const TrajectoryState mid = trajectory.At(t_mid);
+  const Eigen::Matrix3d Cm_t = mid.C_enu_radar.transpose();
+
+  // Gather the targets in reach (plus what the sensor covers during the sweep).
+  std::vector<const Scatterer*> found;
+  const double sweep_m = (rows.back().p - rows.front().p).norm();
+  world.Query(mid.p_enu_m.head<2>(), max_r + sweep_m + 2.0, &found);
+  std::vector<Scatterer> mover_scatterers;
+  std::vector<Eigen::Vector3d> mover_v;
+  for (const Mover& m : world.movers()) {
+    Eigen::Vector3d v;
+    const Matrix4d T = world.MoverPose(m, t_mid, &v);
+    if (T(3, 3) == 0.0) continue;
+    if ((T.topRightCorner<3, 1>() - mid.p_enu_m).head<2>().norm() > max_r + 10.0) continue;
+    for (const Scatterer& b : m.body) {
+      Scatterer s = b;
+      s.p_m = T.topLeftCorner<3, 3>() * b.p_m + T.topRightCorner<3, 1>();
+      const Eigen::Vector3d n =
+          T.topLeftCorner<3, 3>() * Eigen::Vector3d(b.normal_x, b.normal_y, 0);
+      s.normal_x = static_cast<float>(n.x());
+      s.normal_y = static_cast<float>(n.y());
+      mover_scatterers.push_back(s);
+      mover_v.push_back(v);
+    }
+  }
+  std::vector<Item> items;
+  items.reserve(found.size() + mover_scatterers.size());
+  for (const Scatterer* s : found)
+    items.push_back(
+        {s, s->p_m, Eigen::Vector3d::Zero(), Eigen::Vector2d(s->normal_x, s->normal_y)});
+  for (size_t k = 0; k < mover_scatterers.size(); ++k)
+    items.push_back({&mover_scatterers[k], mover_scatterers[k].p_m, mover_v[k],
+                     Eigen::Vector2d(mover_scatterers[k].normal_x, mover_scatterers[k].normal_y)});
+
+  const double cell_m = options.occlusion_cell_m;
+  const int num_cells = static_cast<int>(std::ceil((max_r + 5.0) / cell_m)) + 1;
+  std::vector<std::vector<Contribution>> contrib(N);
+  std::vector<float> opacity(static_cast<size_t>(N) * num_cells, 0.f);
+  const double K = radar.radar_constant;
+  const double az_fwhm = radar.beam_azimuth_fwhm_deg * M_PI / 180.0;
+  const double el_total = beam.elevation_integral2_rad();
+  const double decor = options.speckle_decorrelation_deg * M_PI / 180.0;
+  const int W_side = static_cast<int>(std::ceil(beam.span_rad() / dA));
+  const int W_main = static_cast<int>(std::ceil(2.2 * az_fwhm / dA));
+  const double sidelobe_lin = std::pow(10.0, radar.azimuth_sidelobe_db / 10.0);
+
+  auto row_of = [&](double azimuth) {
+    // Rows are centred on encoder angles; find the nearest one.
+    const double f = (azimuth - rows[0].azimuth) / dA;
+    int i = static_cast<int>(std::lround(f));
+    return ((i % N) + N) % N;
+  };
+
+  for (const Item& it : items) {
+    const Scatterer& s = *it.s;
+    // Elevation interval and representative point at the mid-scan pose.
+    const Eigen::Vector3d q0 = Cm_t * (it.p_mid - mid.p_enu_m);
+    const double rho0 = q0.head<2>().norm();
+    if (rho0 < 0.5 || rho0 > max_r + sweep_m + 1.0) continue;
+    double e0 = std::atan2(-q0.z(), rho0), e1 = e0;
+    double z_rep = it.p_mid.z();
+    if (s.height_m > 0.f) {
+      const Eigen::Vector3d q1 =
+          Cm_t * (it.p_mid + Eigen::Vector3d(0, 0, s.height_m) - mid.p_enu_m);
+      e1 = std::atan2(-q1.z(), q1.head<2>().norm());
+      const double t = e1 != e0 ? std::clamp((0.0 - e0) / (e1 - e0), 0.0, 1.0) : 0.0;
+      z_rep = it.p_mid.z() + t * s.height_m;
+    }
+    // Elevation factor: a point sees the pattern at its elevation; a vertical surface collects
+    // the pattern over the elevations it spans (times r: its height per radian).
+    double el_gain, fill_el;
+    if (s.height_m > 0.f) {
+      el_gain = beam.ElevationIntegral2(e0, e1);
+      fill_el = el_gain / el_total;
+    } else {
+      el_gain = beam.Elevation2(e0);
+      fill_el = el_gain;
+    }
+    if (el_gain <= 0.0) continue;
+    const Eigen::Vector3d p_rep(it.p_mid.x(), it.p_mid.y(), z_rep);
+    // Find the row whose beam crosses the target, with each row's own pose (motion distortion).
+    int i0 = row_of(std::atan2(q0.y(), q0.x()));
+    for (int iter = 0; iter < 2; ++iter) {
+      const RowState& r = rows[i0];
+      const Eigen::Vector3d q = r.Ct * (p_rep - r.p);
+      i0 = row_of(std::atan2(q.y(), q.x()));
+    }
+    const double r_est = std::max(1.0, (p_rep - rows[i0].p).norm());
+    double sigma_eff = s.sigma;
+    if (s.height_m > 0.f) sigma_eff *= s.width_m * r_est;
+    const double peak = K * sigma_eff * el_gain / std::pow(r_est, 4);
+    if (peak < 1e-3) continue;
+    const int W = peak * sidelobe_lin * sidelobe_lin > 0.05 ? W_side : W_main;
+    for (int k = -W; k <= W; ++k) {
+      const int i = ((i0 + k) % N + N) % N;
+      const RowState& r = rows[i];
+      const double dt = static_cast<double>(scan.azimuth_times_us[i] - t_mid) * 1e-6;
+      const Eigen::Vector3d p = p_rep + it.v * dt;
+      const Eigen::Vector3d d = p - r.p;
+      const Eigen::Vector3d q = r.Ct * d;
+      const double delta = WrapPi(std::atan2(q.y(), q.x()) - r.azimuth);
+      const double g_az = beam.Azimuth2(delta);
+      if (g_az <= 0.0) continue;
+      const double range = d.norm();
+      if (range < 0.3 || range > max_r + 1.0) continue;
+      const Eigen::Vector3d u = d / range;
+      // Range rate: positive when the target recedes; includes the target's own velocity.
+      const double rdot = u.dot(it.v - r.v);
+      double power = K * s.sigma * g_az * el_gain / std::pow(range, 4);
+      if (s.height_m > 0.f) power *= s.width_m * range;
+      if (it.normal.squaredNorm() > 0.5) {
+        const Eigen::Vector2d uh = u.head<2>().normalized();
+        const double c = it.normal.dot(uh);
+        power *= 0.1 + 0.9 * c * c;
+      }
+      if (s.speckle && radar.add_speckle) {
+        // Rayleigh speckle keyed by the aspect angle (world bearing from target to sensor),
+        // blended between neighbouring aspect cells so it decorrelates smoothly.
+        const double aspect = std::atan2(-d.y(), -d.x()) / decor;
+        const double fl = std::floor(aspect);
+        const double w = aspect - fl;
+        const auto a0 = static_cast<std::int64_t>(fl);
+        const std::uint64_t key = (static_cast<std::uint64_t>(s.id) << 20) ^ options.seed;
+        power *= (1 - w) * Exponential(key ^ Mix(static_cast<std::uint64_t>(a0))) +
+                 w * Exponential(key ^ Mix(static_cast<std::uint64_t>(a0 + 1)));
+      }
+      const int cell = std::min(num_cells - 1, static_cast<int>(range / cell_m));
+      if (radar.occlusion && s.opacity > 0.f) {
+        double fill = s.opacity * fill_el * beam.AzimuthMain2(delta);
+        if (s.height_m > 0.f) fill *= std::min(1.0, s.width_m / (range * az_fwhm));
+        opacity[static_cast<size_t>(i) * num_cells + cell] += static_cast<float>(fill);
+      }
+      contrib[i].push_back(
+          {static_cast<float>(range + r.sign * beta * rdot), static_cast<float>(power), cell});
+    }
+  }
+
+  // Range impulse response table (Gaussian, normalised), by fractional bin offset.
+  std::array<std::array<float, 2 * kKernelHalf + 2>, kKernelSteps> kernel;
+  for (int f = 0; f < kKernelSteps; ++f) {
+    double sum = 0;
+    const double frac = static_cast<double>(f) / kKernelSteps;
+    for (int k = -kKernelHalf; k <= kKernelHalf + 1; ++k) {
+      const double x = (k - frac) / radar.range_response_bins;
+      kernel[f][k + kKernelHalf] = static_cast<float>(std::exp(-0.5 * x * x));
+      sum += kernel[f][k + kKernelHalf];
+    }
+    for (auto& w : kernel[f]) w = static_cast<float>(w / sum);
+  }
+
+  scan.power.resize(N, B);
+  const double grid_yaw = std::atan2(mid.C_enu_radar(1, 0), mid.C_enu_radar(0, 0));
+  const bool deck_only = world.config().preset == ScenePreset::kSkyway && world.road() != nullptr;
+  std::vector<double> P(B);
+  std::vector<float> transmission(num_cells);
+  for (int i = 0; i < N; ++i) {
+    std::fill(P.begin(), P.end(), 0.0);
+    // Transmission through the occluders in front of each cell (two-way).
+    double T = 1.0;
+    for (int c = 0; c < num_cells; ++c) {
+      transmission[c] = static_cast<float>(T * T);
+      T *=
+          1.0 - std::min(1.0, static_cast<double>(opacity[static_cast<size_t>(i) * num_cells + c]));
+    }
+    if (!radar.occlusion) std::fill(transmission.begin(), transmission.end(), 1.f);
+    for (const Contribution& c : contrib[i]) {
+      const double fb = (c.r_meas - radar.range_offset_m) / res;
+      const int b0 = static_cast<int>(std::floor(fb));
+      const int f = std::min(kKernelSteps - 1, static_cast<int>((fb - b0) * kKernelSteps));
+      const double p = c.power * transmission[c.cell];
+      for (int k = -kKernelHalf; k <= kKernelHalf + 1; ++k) {
+        const int b = b0 + k;
+        if (b >= 0 && b < B) P[b] += p * kernel[f][k + kKernelHalf];
+      }
+    }
+    const RowState& r = rows[i];
+    if (radar.add_ground && world.road() != nullptr) {
+      // Ground clutter along the beam: constant-gamma model sigma0 = gamma sin(grazing), seen
+      // through the elevation pattern: it appears where the beam tilts into the road.
+      const Eigen::Vector3d dir = r.Ct.transpose() * Eigen::Vector3d(r.cos_a, r.sin_a, 0.0);
+      Eigen::Vector2d dh = dir.head<2>();
+      if (dh.norm() > 1e-6) {
+        dh.normalize();
+        const double step = options.ground_step_m;
+        const double cell_width = beam.azimuth_integral2_rad();
+        const std::uint64_t pose_key =
+            Mix(static_cast<std::uint64_t>(std::llround(r.p.x() / 0.02)) * 31 +
+                static_cast<std::uint64_t>(std::llround(r.p.y() / 0.02))) ^
+            Mix(static_cast<std::uint64_t>(std::llround(grid_yaw / 0.002))) ^ options.seed;
+        for (double rho = 1.0; rho < max_r; rho += step) {
+          const Eigen::Vector2d xy = r.p.head<2>() + (rho + 0.5 * step) * dh;
+          const double zg = world.GroundZ(xy.x(), xy.y());
+          const Eigen::Vector3d d(xy.x() - r.p.x(), xy.y() - r.p.y(), zg - r.p.z());
+          const Eigen::Vector3d q = r.Ct * d;
+          const double e = std::atan2(-q.z(), q.head<2>().norm());
+          const double g = beam.Elevation2(e);
+          const double range = d.norm();
+          const double height = r.p.z() - zg;
+          if (height <= 0.05) continue;
+          const double sin_graze = height / range;
+          double power = K * world.config().ground_sigma0 * sin_graze * rho * step * cell_width *
+                         g / std::pow(range, 4);
+          if (power < 1e-3) continue;
+          if (deck_only && world.road()->NearestPoint(xy, 10.0).distance_m > 7.0) continue;
+          const int cell = std::min(num_cells - 1, static_cast<int>(range / cell_m));
+          power *= transmission[cell];
+          const double rdot = (d / range).dot(-r.v);
+          const double r_meas = range + r.sign * beta * rdot;
+          const int bin_a = static_cast<int>(std::floor((r_meas - radar.range_offset_m) / res));
+          const int nb = std::max(1, static_cast<int>(std::lround(step / res)));
+          for (int b = bin_a; b < bin_a + nb; ++b) {
+            if (b < 0 || b >= B) continue;
+            const double sp = radar.add_speckle
+                                  ? Exponential(pose_key ^ (static_cast<std::uint64_t>(i) << 32) ^
+                                                static_cast<std::uint64_t>(b))
+                                  : 1.0;
+            P[b] += power / nb * sp;
+          }
+        }
+      }
+    }
+    // Receiver noise (rising towards near range with phase noise), leakage, log compression.
+    SplitMix rng{Mix(options.seed ^ Mix(static_cast<std::uint64_t>(t_first_us)) ^
+                     (static_cast<std::uint64_t>(i) << 40))};
+    const double leak = std::pow(10.0, radar.leakage_db / 10.0);
+    for (int b = 0; b < B; ++b) {
+      const double range = std::max(0.0, b * res + radar.range_offset_m);
+      double p = P[b];
+      if (radar.add_leakage) p += leak * std::exp(-range / radar.leakage_range_m);
+      if (radar.add_noise) {
+        // Receiver noise: Rayleigh amplitude, i.e. exponential power, added to the returns.
+        const double rr = std::max(range, 1.0);
+        p += (1.0 + std::pow(radar.phase_noise_range_m / rr, 2)) * rng.Exp();
+      }
+      double byte = 0.0;
+      if (p > 0.0) byte = radar.byte_at_noise + radar.counts_per_db * 10.0 * std::log10(p);
+      byte = std::clamp(std::round(byte), 0.0, 255.0);
+      scan.power(i, b) = static_cast<float>(byte / 255.0);
+    }
+  }
+  return scan;
+}
+
+}  // namespace threedro::core::sim

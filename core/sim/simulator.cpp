@@ -1,0 +1,231 @@
+#include "core/sim/simulator.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "core/io/radar_png.hpp"
+#include "core/lie.hpp"
+#include "core/sim/route.hpp"
+#include "core/sim/scan_renderer.hpp"
+
+namespace threedro::core::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+RadarModelConfig ChooseRadar(const SimulatorConfig& c) {
+  RadarModelConfig r;
+  if (c.radar_override) {
+    r = c.radar_model;
+  } else if (c.radar == "rt") {
+    r = RadarModelConfig::BoreasRt();
+  } else if (c.radar == "boreas") {
+    r = RadarModelConfig::BoreasOld();
+  } else {
+    throw ConfigError("--radar must be rt or boreas, got '" + c.radar + "'");
+  }
+  if (!(c.max_range_m > 1.0 && c.max_range_m <= 500.0))
+    throw ConfigError("--max-range-m must be in (1, 500], got " + std::to_string(c.max_range_m));
+  r.max_range_m = c.max_range_m;
+  return r;
+}
+
+}  // namespace
+
+Simulation BuildSimulation(const SimulatorConfig& config) {
+  Simulation sim;
+  sim.config = config;
+  sim.radar = ChooseRadar(config);
+  const bool rt = sim.radar.type == RadarType::kBoreasRt;
+  const bool real = !config.trajectory_csv.empty();
+  const double tilt_deg = std::isnan(config.tilt_deg) ? (real ? 0.0 : 0.34) : config.tilt_deg;
+  if (std::abs(tilt_deg) > 20.0) throw ConfigError("--tilt-deg must be within +-20 deg");
+  SensorRig& rig = sim.config.rig;
+  rig.radar_tilt_rad = tilt_deg * kDeg;
+  if (config.start_s < 0.0) throw ConfigError("--start-s must be >= 0");
+
+  // Vehicle poses (T_enu_vehicle) in file time, then shifted onto the radar's era.
+  std::vector<Time_us> t_us;
+  std::vector<Matrix4d> T_enu_vehicle;
+  double knot_dt = config.knot_dt_s;
+  if (real) {
+    const std::vector<GroundTruthPose> gt = ReadPosesCsv(config.trajectory_csv);
+    if (gt.size() < 8) throw DataError(config.trajectory_csv, 0, "fewer than 8 poses");
+    const Matrix4d T_radar_vehicle = InverseSE3(rig.T_vehicle_radar_untilted());
+    const Time_us t0 = gt.front().t_us + static_cast<Time_us>(std::llround(config.start_s * 1e6));
+    const Time_us t1 = config.duration_s > 0
+                           ? t0 + static_cast<Time_us>(std::llround(config.duration_s * 1e6))
+                           : gt.back().t_us;
+    // Keep 2 s beyond each end for the spline support and the IMU margin.
+    for (const GroundTruthPose& g : gt) {
+      if (g.t_us < t0 - 2000000 || g.t_us > t1 + 2000000) continue;
+      t_us.push_back(g.t_us);
+      T_enu_vehicle.push_back(g.T_enu_sensor() * T_radar_vehicle);
+    }
+    if (t_us.size() < 8 || t0 >= gt.back().t_us)
+      throw ConfigError("--start-s / --duration-s select no part of " + config.trajectory_csv);
+    if (knot_dt <= 0) knot_dt = 0.25;
+    const bool era_ok =
+        rt ? t_us.front() >= 1733248400LL * 1000000LL : t_us.back() < kResolutionChangeTime_us;
+    const Time_us shift = era_ok ? 0 : (rt ? config.rt_epoch_us : config.old_epoch_us) - t0;
+    for (Time_us& t : t_us) t += shift;
+  } else {
+    const std::vector<RouteSegment> route = MakeRoute(config.route);
+    const Time_us epoch = rt ? config.rt_epoch_us : config.old_epoch_us;
+    const VehicleSamples vs = IntegrateRoute(route, epoch - 2000000, 0.05);
+    const double total = RouteDuration_s(route);
+    const double end_s =
+        config.duration_s > 0 ? std::min(total, config.start_s + config.duration_s + 4.0) : total;
+    if (config.start_s >= total - 2.0) throw ConfigError("--start-s is beyond the route's end");
+    for (size_t i = 0; i < vs.t_us.size(); ++i) {
+      const double ts = UsToS(vs.t_us[i] - (epoch - 2000000));
+      if (ts > end_s) break;
+      // Shift so that start_s of the route lands on the epoch.
+      t_us.push_back(vs.t_us[i] - static_cast<Time_us>(std::llround(config.start_s * 1e6)));
+      T_enu_vehicle.push_back(vs.T_enu_vehicle[i]);
+    }
+    if (knot_dt <= 0) knot_dt = 0.1;
+  }
+  // The simulated radar frame: the (tilted) mount on the vehicle.
+  const Matrix4d T_vehicle_radar = rig.T_vehicle_radar();
+  std::vector<Matrix4d> T_enu_radar(T_enu_vehicle.size());
+  std::vector<Eigen::Vector3d> ground;
+  for (size_t i = 0; i < T_enu_vehicle.size(); ++i) {
+    T_enu_radar[i] = T_enu_vehicle[i] * T_vehicle_radar;
+    Eigen::Vector3d g = T_enu_vehicle[i].topRightCorner<3, 1>();
+    if (real) g.z() = T_enu_radar[i](2, 3) - config.ground_below_radar_m;
+    ground.push_back(g);
+  }
+  sim.trajectory = Trajectory::FromSamples(t_us, T_enu_radar, knot_dt);
+
+  // Scan times: whole sweeps inside the trajectory, 1 s of margin either side for the IMU.
+  const Time_us sweep_us = sim.radar.num_azimuths * sim.radar.azimuth_period_us;
+  const Time_us first =
+      real ? t_us.front() + std::min<Time_us>(2000000, (t_us.back() - t_us.front()) / 4)
+           : (rt ? config.rt_epoch_us : config.old_epoch_us);
+  Time_us last = sim.trajectory.end_us() - 1000000 - sweep_us;
+  if (config.duration_s > 0)
+    last = std::min(last,
+                    first + static_cast<Time_us>(std::llround(config.duration_s * 1e6)) - sweep_us);
+  for (Time_us t = first; t <= last; t += sweep_us) sim.scan_times_us.push_back(t);
+  if (sim.scan_times_us.empty()) throw ConfigError("the selected time span holds no full scan");
+  sim.imu_begin_us = sim.scan_times_us.front() - 1000000;
+  sim.imu_end_us = sim.scan_times_us.back() + sweep_us + 500000;
+
+  // Road and world along the part of the path that is used.
+  std::vector<Eigen::Vector3d> used;
+  for (size_t i = 0; i < t_us.size(); ++i)
+    if (t_us[i] >= sim.imu_begin_us - 2000000 && t_us[i] <= sim.imu_end_us + 2000000)
+      used.push_back(ground[i]);
+  const double reach = sim.radar.max_range_m + 30.0;
+  sim.road = std::make_unique<RoadCorridor>(used, reach);
+  WorldConfig wc;
+  wc.preset = ParseScenePreset(config.scene);
+  wc.seed = config.seed;
+  wc.moving_vehicles = config.moving_vehicles;
+  wc.movers_t0_us = sim.scan_times_us.front();
+  sim.world = std::make_unique<World>(wc, sim.road.get(), reach);
+  sim.beam = std::make_unique<BeamPattern>(sim.radar);
+  return sim;
+}
+
+SimulationSummary SimulateSequence(const SimulatorConfig& config, const std::string& out_dir,
+                                   const ProgressCallback& progress) {
+  if (out_dir.empty()) throw ConfigError("--out is required");
+  const fs::path out(out_dir);
+  if (fs::exists(out) && !config.overwrite && !fs::is_empty(out))
+    throw ConfigError(out_dir + " exists and is not empty (use --overwrite to replace it)");
+  Simulation sim = BuildSimulation(config);
+  const fs::path tmp = out.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp / "radar");
+  SimulationSummary summary;
+  summary.num_scans = sim.scan_times_us.size();
+  summary.num_scatterers = sim.world->num_scatterers();
+  try {
+    // Ground truth, IMU, calibration.
+    std::vector<GroundTruthPose> gt;
+    for (Time_us t : sim.scan_times_us) gt.push_back(GroundTruthAt(sim.trajectory, t));
+    WritePosesCsv((tmp / "applanix" / "radar_poses.csv").string(), gt);
+    const std::vector<ImuSample> imu =
+        SimulateImu(sim.trajectory, sim.config.rig.T_radar_dmu(), sim.imu_begin_us, sim.imu_end_us,
+                    config.imu, config.seed);
+    summary.num_imu_samples = imu.size();
+    WriteDmuImuCsv((tmp / "imu" / "dmu_imu.csv").string(), imu);
+    const Calibration cal = sim.config.rig.ToCalibration();
+    WriteCalibTxt((tmp / "calib" / "T_radar_lidar.txt").string(), cal.T_radar_lidar);
+    WriteCalibTxt((tmp / "calib" / "T_applanix_lidar.txt").string(), cal.T_applanix_lidar);
+    WriteCalibTxt((tmp / "calib" / "T_applanix_dmu.txt").string(), cal.T_applanix_dmu);
+
+    // Radar scans, in parallel; each scan's noise depends only on (seed, scan time).
+    const auto start = std::chrono::steady_clock::now();
+    const size_t n = sim.scan_times_us.size();
+    std::atomic<size_t> next{0}, done{0};
+    std::atomic<bool> failed{false};
+    std::exception_ptr error;
+    std::mutex mu;
+    std::condition_variable cv;
+    auto worker = [&]() {
+      for (;;) {
+        const size_t k = next.fetch_add(1);
+        if (k >= n || failed) return;
+        try {
+          RenderOptions ro;
+          ro.seed = config.seed;
+          const RadarScan scan = RenderScan(sim.trajectory, *sim.world, sim.radar, *sim.beam,
+                                            sim.scan_times_us[k], ro);
+          WriteRadarPng((tmp / "radar" / (std::to_string(sim.scan_times_us[k]) + ".png")).string(),
+                        scan);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (!error) error = std::current_exception();
+          failed = true;
+        }
+        done.fetch_add(1);
+        cv.notify_all();
+      }
+    };
+    const int threads = std::max(1, std::min(config.threads, 64));
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+    size_t reported = static_cast<size_t>(-1);
+    {
+      std::unique_lock<std::mutex> lock(mu);
+      while (done.load() < n && !failed) {
+        cv.wait_for(lock, std::chrono::milliseconds(200));
+        if (progress && done.load() != reported) {
+          reported = done.load();
+          lock.unlock();
+          progress(reported, n);
+          lock.lock();
+        }
+      }
+    }
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+    if (progress && reported != n) progress(n, n);
+    summary.render_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    summary.scans_per_second = n / std::max(1e-9, summary.render_seconds);
+    if (fs::exists(out)) fs::remove_all(out);
+    fs::rename(tmp, out);
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  return summary;
+}
+
+}  // namespace threedro::core::sim

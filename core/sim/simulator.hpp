@@ -1,0 +1,86 @@
+// The simulator's entry point: writes one sequence folder in the exact Boreas-RT layout
+//   radar/<t_us>.png, imu/dmu_imu.csv, applanix/radar_poses.csv,
+//   calib/T_radar_lidar.txt, calib/T_applanix_lidar.txt, calib/T_applanix_dmu.txt
+// from a real radar_poses.csv or a built-in route, in a world generated from the seed.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/sim/beam_pattern.hpp"
+#include "core/sim/imu_model.hpp"
+#include "core/sim/radar_model.hpp"
+#include "core/sim/road_corridor.hpp"
+#include "core/sim/sensor_rig.hpp"
+#include "core/sim/trajectory.hpp"
+#include "core/sim/world.hpp"
+
+namespace threedro::core::sim {
+
+struct SimulatorConfig {
+  // Motion: a real Boreas radar_poses.csv (its radar frame is the real mount), else a route.
+  std::string trajectory_csv;
+  std::string route = "loop";  // loop, hills, straight, circle
+  double start_s = 0.0;        // offset into the trajectory / route
+  double duration_s = 0.0;     // <= 0: as long as the trajectory / route allows
+  // Extra nose-up pitch of the radar [deg]; NaN: 0.34 for routes, 0 for real trajectories.
+  double tilt_deg = std::nan("");
+  // Radar: "rt" (Navtech RAS6, Boreas-RT) or "boreas" (CIR304-H, older Boreas).
+  std::string radar = "rt";
+  double max_range_m = 100.0;
+  // World.
+  std::string scene = "suburbs";
+  std::uint64_t seed = 1;
+  bool moving_vehicles = true;
+  // Time base of the written files. Real trajectories are shifted onto it so the file times
+  // match the radar's era: Boreas-RT (0.04381 m bins, chirp byte) 2025-01-01 00:00 UTC, after the
+  // devkit's chirp switch (1733248400 s); older Boreas (0.0596 m) 2021-09-02 12:00 UTC, before the
+  // resolution change of 2021-09-21. A real trajectory already in the right era keeps its times.
+  Time_us rt_epoch_us = 1735689600LL * 1000000LL;
+  Time_us old_epoch_us = 1630584000LL * 1000000LL;
+  double knot_dt_s = 0.0;  // spline knot spacing; <= 0: 0.25 s (real data) / 0.1 s (routes)
+  double ground_below_radar_m = 1.9;  // real trajectories: road surface this far below the radar
+  int threads = 2;
+  bool overwrite = false;  // replace an existing output folder
+  // Sub-models (their own defaults; the radar's are replaced by the `radar` choice above unless
+  // radar_override is set).
+  RadarModelConfig radar_model;
+  bool radar_override = false;
+  ImuModelConfig imu;
+  SensorRig rig;
+};
+
+// Everything a simulation needs, built from a config (tests use the pieces directly).
+struct Simulation {
+  SimulatorConfig config;
+  Trajectory trajectory;
+  std::unique_ptr<RoadCorridor> road;
+  std::unique_ptr<World> world;
+  RadarModelConfig radar;
+  std::unique_ptr<BeamPattern> beam;
+  std::vector<Time_us> scan_times_us;  // row-0 time of each scan (its file name)
+  Time_us imu_begin_us = 0, imu_end_us = 0;
+};
+Simulation BuildSimulation(const SimulatorConfig& config);
+
+struct SimulationSummary {
+  size_t num_scans = 0;
+  size_t num_imu_samples = 0;
+  size_t num_scatterers = 0;
+  double render_seconds = 0.0;
+  double scans_per_second = 0.0;
+};
+
+// Called from the calling thread as scans complete.
+using ProgressCallback = std::function<void(size_t done, size_t total)>;
+
+// Writes the sequence into out_dir (built in out_dir + ".partial" and renamed at the end, so a
+// failure never leaves a half-written sequence). Throws ConfigError / DataError.
+SimulationSummary SimulateSequence(const SimulatorConfig& config, const std::string& out_dir,
+                                   const ProgressCallback& progress = {});
+
+}  // namespace threedro::core::sim
