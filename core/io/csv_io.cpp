@@ -23,30 +23,46 @@ enum class Delimiter { kComma, kWhitespace };
 
 struct Row {
   long line = 0;  // 1-based line number in the file
-  std::vector<std::string> fields;
+  std::string_view text;
 };
 
+// A table read in one go; rows are split on demand into a reused buffer, so reading costs no
+// allocation per field.
 struct Table {
+  text::TextFile file;
+  Delimiter delim = Delimiter::kComma;
   std::vector<std::string> header;  // empty when the file has none
   std::vector<Row> rows;
+
+  void Split(std::string_view line, std::vector<std::string_view>* fields) const {
+    if (delim == Delimiter::kComma) {
+      text::SplitCsv(line, fields);
+    } else {
+      text::SplitWhitespace(line, fields);
+    }
+  }
 };
 
 // Reads a table; the first non-blank line is a header when allowed and its first field is not a
-// number.
-// Blank lines are skipped. Throws on a missing file or one without data rows.
+// number. Blank lines are skipped. Throws on a missing file or one without data rows.
 Table ReadTable(const std::string& path, Delimiter delim, bool allow_header = true) {
-  const std::vector<std::string> lines = text::ReadLines(path);
   Table table;
+  table.file = text::ReadTextFile(path);
+  table.delim = delim;
+  std::vector<std::string_view> fields;
   bool first = true;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    if (text::IsBlank(lines[i])) continue;
-    std::vector<std::string> fields =
-        delim == Delimiter::kComma ? text::SplitCsv(lines[i]) : text::SplitWhitespace(lines[i]);
-    if (first && allow_header && !fields.empty() && !text::LooksNumeric(fields[0])) {
-      table.header = std::move(fields);
-    } else {
-      table.rows.push_back({static_cast<long>(i + 1), std::move(fields)});
+  for (size_t i = 0; i < table.file.num_lines(); ++i) {
+    const std::string_view line = table.file.line(i);
+    if (text::IsBlank(line)) continue;
+    if (first && allow_header) {
+      table.Split(line, &fields);
+      if (!fields.empty() && !text::LooksNumeric(fields[0])) {
+        table.header.assign(fields.begin(), fields.end());
+        first = false;
+        continue;
+      }
     }
+    table.rows.push_back({static_cast<long>(i + 1), line});
     first = false;
   }
   if (table.rows.empty()) {
@@ -56,11 +72,12 @@ Table ReadTable(const std::string& path, Delimiter delim, bool allow_header = tr
   return table;
 }
 
-void RequireFieldCount(const std::string& path, const Row& row, size_t expected) {
-  if (row.fields.size() != expected) {
-    throw DataError(path, row.line,
-                    "expected " + std::to_string(expected) + " fields, found " +
-                        std::to_string(row.fields.size()));
+void RequireFieldCount(const std::string& path, const Row& row,
+                       const std::vector<std::string_view>& fields, size_t expected) {
+  if (fields.size() != expected) {
+    throw DataError(
+        path, row.line,
+        "expected " + std::to_string(expected) + " fields, found " + std::to_string(fields.size()));
   }
 }
 
@@ -118,15 +135,17 @@ std::vector<ImuSample> ReadImuTable(const std::string& path, TimeUnit unit,
   const size_t expected = table.header.empty() ? names.size() : table.header.size();
   std::vector<ImuSample> out;
   out.reserve(table.rows.size());
+  std::vector<std::string_view> f;
   for (const Row& row : table.rows) {
-    RequireFieldCount(path, row, expected);
+    table.Split(row.text, &f);
+    RequireFieldCount(path, row, f, expected);
     ImuSample s;
-    s.t_us = text::ParseTime(row.fields[col[0]], unit, path, row.line, "time");
+    s.t_us = text::ParseTime(f[col[0]], unit, path, row.line, "time");
     for (int a = 0; a < 3; ++a) {
       const size_t g = col[gyro_xyz[static_cast<size_t>(a)]];
       const size_t c = col[accel_xyz[static_cast<size_t>(a)]];
-      s.gyro_radps[a] = text::ParseDouble(row.fields[g], path, row.line, "gyro");
-      s.accel_mps2[a] = text::ParseDouble(row.fields[c], path, row.line, "accel");
+      s.gyro_radps[a] = text::ParseDouble(f[g], path, row.line, "gyro");
+      s.accel_mps2[a] = text::ParseDouble(f[c], path, row.line, "accel");
     }
     RequireIncreasing(path, row.line, out.empty() ? 0 : out.back().t_us, s.t_us, !out.empty());
     out.push_back(s);
@@ -192,9 +211,10 @@ std::vector<GroundTruthPose> ReadPosesCsv(const std::string& path) {
   }
   std::vector<GroundTruthPose> out;
   out.reserve(table.rows.size());
+  std::vector<std::string_view> f;
   for (const Row& row : table.rows) {
-    RequireFieldCount(path, row, 13);
-    const auto& f = row.fields;
+    table.Split(row.text, &f);
+    RequireFieldCount(path, row, f, 13);
     auto num = [&](size_t i, const char* what) {
       return text::ParseDouble(f[i], path, row.line, what);
     };
@@ -233,15 +253,16 @@ void WritePosesCsv(const std::string& path, const std::vector<GroundTruthPose>& 
 // Calibration
 
 Matrix4d ReadCalibTxt(const std::string& path) {
-  const std::vector<std::string> lines = text::ReadLines(path);
+  const text::TextFile file = text::ReadTextFile(path);
   Matrix4d T;
   int r = 0;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    if (text::IsBlank(lines[i])) continue;
+  std::vector<std::string_view> f;
+  for (size_t i = 0; i < file.num_lines(); ++i) {
+    if (text::IsBlank(file.line(i))) continue;
     const long line = static_cast<long>(i + 1);
-    std::string s = lines[i];
+    std::string s(file.line(i));
     std::replace(s.begin(), s.end(), ',', ' ');
-    const std::vector<std::string> f = text::SplitWhitespace(s);
+    text::SplitWhitespace(s, &f);
     if (r >= 4) throw DataError(path, line, "more than 4 rows in a 4x4 transform");
     if (f.size() != 4) {
       throw DataError(path, line, "expected 4 numbers, found " + std::to_string(f.size()));
@@ -287,14 +308,16 @@ std::vector<StampedPose> ReadOdometryTxt(const std::string& path) {
   const Table table = ReadTable(path, Delimiter::kWhitespace, /*allow_header=*/false);
   std::vector<StampedPose> out;
   out.reserve(table.rows.size());
+  std::vector<std::string_view> f;
   for (const Row& row : table.rows) {
-    RequireFieldCount(path, row, 13);
+    table.Split(row.text, &f);
+    RequireFieldCount(path, row, f, 13);
     StampedPose p;
-    p.t_us = text::ParseTime(row.fields[0], TimeUnit::kAutoUsNs, path, row.line, "time");
+    p.t_us = text::ParseTime(f[0], TimeUnit::kAutoUsNs, path, row.line, "time");
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 4; ++c) {
-        p.T_k_0(r, c) = text::ParseDouble(row.fields[static_cast<size_t>(1 + 4 * r + c)], path,
-                                          row.line, "pose entry");
+        p.T_k_0(r, c) =
+            text::ParseDouble(f[static_cast<size_t>(1 + 4 * r + c)], path, row.line, "pose entry");
       }
     }
     RequireIncreasing(path, row.line, out.empty() ? 0 : out.back().t_us, p.t_us, !out.empty());
@@ -325,9 +348,10 @@ std::vector<VelocityRecord> ReadVelocityCsv(const std::string& path) {
   const Table table = ReadTable(path, Delimiter::kComma);
   std::vector<VelocityRecord> out;
   out.reserve(table.rows.size());
+  std::vector<std::string_view> f;
   for (const Row& row : table.rows) {
-    RequireFieldCount(path, row, 6);
-    const auto& f = row.fields;
+    table.Split(row.text, &f);
+    RequireFieldCount(path, row, f, 6);
     VelocityRecord v;
     v.scan_us = text::ParseTime(f[0], TimeUnit::kAutoUsNs, path, row.line, "scan_us");
     v.first_azimuth_us =

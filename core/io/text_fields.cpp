@@ -15,22 +15,17 @@ namespace {
 
 bool IsBlankChar(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && IsBlankChar(s[b])) ++b;
-  while (e > b && IsBlankChar(s[e - 1])) --e;
-  return s.substr(b, e - b);
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && IsBlankChar(s.front())) s.remove_prefix(1);
+  while (!s.empty() && IsBlankChar(s.back())) s.remove_suffix(1);
+  return s;
 }
 
-// from_chars rejects a leading '+', which some writers emit.
-std::string_view StripPlus(const std::string& s) {
-  std::string_view v(s);
-  if (!v.empty() && v.front() == '+') v.remove_prefix(1);
-  return v;
-}
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
-bool ParseDoubleRaw(const std::string& s, double* v) {
-  const std::string_view sv = StripPlus(s);
+bool ParseDoubleRaw(std::string_view sv, double* v) {
+  // from_chars rejects a leading '+', which some writers emit.
+  if (!sv.empty() && sv.front() == '+') sv.remove_prefix(1);
   if (sv.empty()) return false;
   const auto [ptr, ec] = std::from_chars(sv.data(), sv.data() + sv.size(), *v);
   // Out-of-range magnitudes count as numbers (they become inf and are rejected as such).
@@ -41,10 +36,12 @@ bool ParseDoubleRaw(const std::string& s, double* v) {
   return ec == std::errc() && ptr == sv.data() + sv.size();
 }
 
-std::string Quote(const std::string& s) {
+std::string Quote(std::string_view s) {
   constexpr size_t kMax = 40;
-  return "'" + (s.size() > kMax ? s.substr(0, kMax) + "..." : s) + "'";
+  return "'" + (s.size() > kMax ? std::string(s.substr(0, kMax)) + "..." : std::string(s)) + "'";
 }
+
+std::string What(std::string_view what, const char* message) { return std::string(what) + message; }
 
 constexpr double kNanosecondThreshold = 1e17;
 constexpr double kSecondsThreshold = 1e11;
@@ -69,7 +66,7 @@ std::int64_t FloorDiv(std::int64_t a, std::int64_t b) {
 
 }  // namespace
 
-std::vector<std::string> ReadLines(const std::string& path) {
+TextFile ReadTextFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw DataError(path, 0, "file not found");
   if (std::filesystem::is_directory(path, ec)) {
@@ -77,83 +74,93 @@ std::vector<std::string> ReadLines(const std::string& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DataError(path, 0, "cannot open file for reading");
-  std::vector<std::string> lines;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-    line.clear();
+  TextFile file;
+  // One read of the whole file: streaming it through rdbuf() is ten times slower.
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0) throw DataError(path, 0, "cannot determine the file size");
+  file.content_.resize(static_cast<size_t>(size));
+  in.read(file.content_.data(), size);
+  if (in.gcount() != size) throw DataError(path, 0, "read error");
+  const std::string_view all(file.content_);
+  size_t start = 0;
+  while (start < all.size()) {
+    size_t end = all.find('\n', start);
+    if (end == std::string_view::npos) end = all.size();
+    size_t length = end - start;
+    if (length > 0 && all[start + length - 1] == '\r') --length;
+    file.lines_.emplace_back(start, length);
+    start = end + 1;
   }
-  if (in.bad()) throw DataError(path, 0, "read error");
-  return lines;
+  return file;
 }
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
+void SplitCsv(std::string_view line, std::vector<std::string_view>* out) {
+  out->clear();
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    fields.push_back(
-        Trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
+    if (comma == std::string_view::npos) {
+      out->push_back(Trim(line.substr(start)));
+      return;
+    }
+    out->push_back(Trim(line.substr(start, comma - start)));
     start = comma + 1;
   }
-  return fields;
 }
 
-std::vector<std::string> SplitWhitespace(const std::string& line) {
-  std::vector<std::string> fields;
+void SplitWhitespace(std::string_view line, std::vector<std::string_view>* out) {
+  out->clear();
   size_t i = 0;
   while (i < line.size()) {
     while (i < line.size() && IsBlankChar(line[i])) ++i;
     if (i >= line.size()) break;
     size_t j = i;
     while (j < line.size() && !IsBlankChar(line[j])) ++j;
-    fields.push_back(line.substr(i, j - i));
+    out->push_back(line.substr(i, j - i));
     i = j;
   }
-  return fields;
 }
 
-bool IsBlank(const std::string& line) {
+bool IsBlank(std::string_view line) {
   for (char c : line) {
     if (!IsBlankChar(c)) return false;
   }
   return true;
 }
 
-bool LooksNumeric(const std::string& field) {
+bool LooksNumeric(std::string_view field) {
   double v;
   return ParseDoubleRaw(field, &v);
 }
 
-double ParseDouble(const std::string& field, const std::string& path, long line,
-                   const std::string& what) {
-  if (field.empty()) throw DataError(path, line, what + ": empty field");
-  double v;
-  if (!ParseDoubleRaw(field, &v)) {
-    throw DataError(path, line, what + ": not a number " + Quote(field));
-  }
-  if (!std::isfinite(v)) throw DataError(path, line, what + ": is NaN/inf " + Quote(field));
-  return v;
+double ParseDouble(std::string_view field, const std::string& path, long line,
+                   std::string_view what) {
+  double v = 0.0;
+  const bool number = ParseDoubleRaw(field, &v);
+  if (number && std::isfinite(v)) return v;  // the hot path
+  if (field.empty()) throw DataError(path, line, What(what, ": empty field"));
+  if (number) throw DataError(path, line, What(what, ": is NaN/inf ") + Quote(field));
+  throw DataError(path, line, What(what, ": not a number ") + Quote(field));
 }
 
-Time_us ParseTime(const std::string& field, TimeUnit unit, const std::string& path, long line,
-                  const std::string& what) {
-  if (field.empty()) throw DataError(path, line, what + ": empty time field");
+Time_us ParseTime(std::string_view field, TimeUnit unit, const std::string& path, long line,
+                  std::string_view what) {
+  if (field.empty()) throw DataError(path, line, What(what, ": empty time field"));
   // Exact path: [sign] digits [. digits], no exponent.
   size_t i = 0;
   bool negative = false;
   if (field[i] == '+' || field[i] == '-') negative = field[i++] == '-';
   const size_t int_begin = i;
-  while (i < field.size() && std::isdigit(static_cast<unsigned char>(field[i]))) ++i;
+  while (i < field.size() && IsDigit(field[i])) ++i;
   const size_t int_end = i;
-  std::string fraction;
+  std::string_view fraction;
   bool exact = int_end > int_begin || (i < field.size() && field[i] == '.');
   if (exact && i < field.size() && field[i] == '.') {
     ++i;
     const size_t frac_begin = i;
-    while (i < field.size() && std::isdigit(static_cast<unsigned char>(field[i]))) ++i;
+    while (i < field.size() && IsDigit(field[i])) ++i;
     fraction = field.substr(frac_begin, i - frac_begin);
     if (int_end == int_begin && fraction.empty()) exact = false;
   }
@@ -165,7 +172,7 @@ Time_us ParseTime(const std::string& field, TimeUnit unit, const std::string& pa
       const auto [ptr, ec] =
           std::from_chars(field.data() + int_begin, field.data() + int_end, magnitude);
       if (ec != std::errc() || ptr != field.data() + int_end) {
-        throw DataError(path, line, what + ": time out of range " + Quote(field));
+        throw DataError(path, line, What(what, ": time out of range ") + Quote(field));
       }
     }
     const TimeUnit u = Resolve(unit, static_cast<double>(magnitude));
@@ -173,12 +180,12 @@ Time_us ParseTime(const std::string& field, TimeUnit unit, const std::string& pa
     switch (u) {
       case TimeUnit::kSeconds: {
         if (magnitude > kMaxSeconds) {
-          throw DataError(path, line, what + ": time out of range " + Quote(field));
+          throw DataError(path, line, What(what, ": time out of range ") + Quote(field));
         }
-        std::string digits = fraction.substr(0, 7);
-        digits.resize(7, '0');
-        std::int64_t micro = std::stoll(digits.substr(0, 6));
-        if (digits[6] >= '5') ++micro;  // round half up on the seventh decimal
+        std::int64_t micro = 0;
+        for (size_t k = 0; k < 6; ++k)
+          micro = micro * 10 + (k < fraction.size() ? fraction[k] - '0' : 0);
+        if (fraction.size() > 6 && fraction[6] >= '5') ++micro;  // round half up on the 7th
         return sign * (magnitude * 1'000'000 + micro);
       }
       case TimeUnit::kMicroseconds: {
@@ -195,7 +202,7 @@ Time_us ParseTime(const std::string& field, TimeUnit unit, const std::string& pa
   double us = u == TimeUnit::kSeconds ? v * 1e6 : u == TimeUnit::kMicroseconds ? v : v / 1000.0;
   us = u == TimeUnit::kNanoseconds ? std::floor(us) : std::round(us);
   if (!(std::abs(us) < 9.2e18)) {
-    throw DataError(path, line, what + ": time out of range " + Quote(field));
+    throw DataError(path, line, What(what, ": time out of range ") + Quote(field));
   }
   return static_cast<Time_us>(us);
 }

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/types.hpp"
@@ -15,29 +17,43 @@ namespace threedro::core::text {
 // with a decimal point and |t| < 1e11) is in seconds.
 enum class TimeUnit { kSeconds, kMicroseconds, kNanoseconds, kAutoUsNs, kAutoApplanix };
 
-// One file's lines, without line terminators ("\r\n" accepted). Throws DataError when the file
-// is missing or unreadable.
-std::vector<std::string> ReadLines(const std::string& path);
+// A whole text file in memory, split into lines (without "\n" or "\r\n"). Lines are kept as
+// offsets, so copies and moves stay valid.
+class TextFile {
+ public:
+  size_t num_lines() const { return lines_.size(); }
+  std::string_view line(size_t i) const {
+    return std::string_view(content_).substr(lines_[i].first, lines_[i].second);
+  }
 
-// Splits on commas and trims blanks around each field ("a, b" -> {"a", "b"}).
-std::vector<std::string> SplitCsv(const std::string& line);
+ private:
+  friend TextFile ReadTextFile(const std::string& path);
+  std::string content_;
+  std::vector<std::pair<size_t, size_t>> lines_;  // (offset, length)
+};
+
+// Reads a file in one go. Throws DataError when it is missing or unreadable.
+TextFile ReadTextFile(const std::string& path);
+
+// Splits on commas and trims blanks around each field ("a, b" -> {"a", "b"}); `out` is reused.
+void SplitCsv(std::string_view line, std::vector<std::string_view>* out);
 // Splits on runs of blanks (spaces, tabs); leading/trailing blanks give no empty fields.
-std::vector<std::string> SplitWhitespace(const std::string& line);
+void SplitWhitespace(std::string_view line, std::vector<std::string_view>* out);
 
-bool IsBlank(const std::string& line);
+bool IsBlank(std::string_view line);
 // True when the field parses completely as a number (finite or not).
-bool LooksNumeric(const std::string& field);
+bool LooksNumeric(std::string_view field);
 
 // A finite double; otherwise DataError("path:line: <what>: not a number '...'") or "... is
 // NaN/inf".
-double ParseDouble(const std::string& field, const std::string& path, long line,
-                   const std::string& what);
+double ParseDouble(std::string_view field, const std::string& path, long line,
+                   std::string_view what);
 
 // A time field converted exactly (integers and plain decimals are parsed digit by digit, so no
 // precision is lost to double). Nanoseconds go to microseconds by floor division (the exact
 // inverse of writing t_us * 1000); seconds and decimal microseconds round to the nearest us.
-Time_us ParseTime(const std::string& field, TimeUnit unit, const std::string& path, long line,
-                  const std::string& what);
+Time_us ParseTime(std::string_view field, TimeUnit unit, const std::string& path, long line,
+                  std::string_view what);
 
 // Formats a double so that parsing it back gives the identical value.
 std::string FormatDouble(double v);
