@@ -283,8 +283,7 @@ Eigen::Matrix3d RadarImuRotation(const core::Sequence& sequence) {
   const fs::path dir(sequence.dir());
   const core::Calibration& calib = sequence.calibration();
   if (fs::exists(dir / "imu" / "dmu_imu.csv") || fs::exists(dir / "imu" / "dmu_imu_infilled.csv")) {
-    return (calib.T_radar_lidar * core::InverseSE3(calib.T_applanix_lidar) * calib.T_applanix_dmu)
-        .topLeftCorner<3, 3>();  // TEMP until io lands: = T_radar_dmu()
+    return calib.T_radar_dmu().topLeftCorner<3, 3>();
   }
   const core::Matrix4d T_radar_applanix =
       calib.T_radar_lidar * core::InverseSE3(calib.T_applanix_lidar);
