@@ -1,6 +1,7 @@
 #include "core/io/radar_png.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,13 @@ void WriteInt64Le(std::int64_t value, std::uint8_t* p) {
   auto v = static_cast<std::uint64_t>(value);
   for (int k = 0; k < 8; ++k, v >>= 8) p[k] = static_cast<std::uint8_t>(v & 0xff);
 }
+
+// byte / 255 for every byte value, computed once (the same float the division gives).
+const std::array<float, 256> kPowerOfByte = [] {
+  std::array<float, 256> lut{};
+  for (int b = 0; b < 256; ++b) lut[static_cast<size_t>(b)] = static_cast<float>(b) / 255.0f;
+  return lut;
+}();
 
 std::string Row(int i) { return "azimuth row " + std::to_string(i) + ": "; }
 
@@ -147,7 +155,7 @@ RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned cha
     scan.azimuths_rad[k] = scan.encoders[k] * rad_per_count;
     const std::uint8_t* bin = row + kRadarMetaColumns;
     float* out = scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins;
-    for (int j = 0; j < bins; ++j) out[j] = static_cast<float>(bin[j]) / 255.0f;
+    for (int j = 0; j < bins; ++j) out[j] = kPowerOfByte[bin[j]];
   }
 
   scan.stamp_us = TimeFromFileName(name).value_or(scan.azimuth_times_us.front());

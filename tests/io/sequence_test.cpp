@@ -199,6 +199,28 @@ TEST(Sequence, ImuSourceSelection) {
   EXPECT_LT((seq.T_radar_imu() - seq.calibration().T_radar_applanix()).norm(), 1e-15);
 }
 
+TEST(SequenceReal, OxfordFolderOpensWithRadarOnly) {
+  const auto dir = threedro::testing::SharedData("oxford-2019-01-10-14-36-48-tiny");
+  THREEDRO_REQUIRE_SHARED(dir);
+  const Sequence seq = Sequence::Open(dir.string());
+  EXPECT_EQ(seq.name(), "oxford-2019-01-10-14-36-48-tiny");
+  ASSERT_EQ(seq.num_scans(), 11u);
+  EXPECT_EQ(seq.scan_stamp_us(0), 1547131046353776);
+  for (size_t i = 1; i < seq.num_scans(); ++i) {
+    const Time_us dt = seq.scan_stamp_us(i) - seq.scan_stamp_us(i - 1);
+    EXPECT_GT(dt, 240000);  // 4 Hz, in time order
+    EXPECT_LT(dt, 260000);
+  }
+  EXPECT_FALSE(seq.has_imu());
+  EXPECT_EQ(seq.imu_source(), "none");
+  EXPECT_FALSE(seq.has_ground_truth());
+  EXPECT_FALSE(seq.has_calibration());
+  const RadarScan last = seq.LoadScan(10);
+  EXPECT_EQ(last.stamp_us, 1547131048845472);
+  EXPECT_EQ(last.num_bins(), 3768);
+  EXPECT_EQ(last.resolution_m, 0.0438);
+}
+
 // ----- bad input ------------------------------------------------------------------------------
 
 TEST(SequenceBadInput, MissingCalibrationWithRequireCalibration) {
