@@ -19,11 +19,6 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
   const int rows = static_cast<int>(scan.down.rows());
   num_cols_ = static_cast<int>(scan.down.cols());
   up_ = scan.up;
-  binomial_.assign(static_cast<size_t>(config.power) + 1, 1.0);
-  for (int k = 1; k <= config.power; ++k) {
-    binomial_[static_cast<size_t>(k)] =
-        binomial_[static_cast<size_t>(k) - 1] * (config.power - k + 1) / k;
-  }
 
   // Pixels of the down image inside both the preprocessed window and [min_range, max_range].
   const double res = scan.resolution_m;
@@ -54,46 +49,55 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
   }
 }
 
-void DopplerFactor::RowPolynomial(const Row& row, int n, double* c) const {
+namespace {
+
+// x^(p - 1) for the small integer powers used.
+inline double PowMinusOne(double x, int p) {
+  switch (p) {
+    case 1:
+      return 1.0;
+    case 2:
+      return x;
+    case 3:
+      return x * x;
+    default:
+      return x * x * x;
+  }
+}
+
+}  // namespace
+
+void DopplerFactor::RowSum(const Row& row, int n, double f, double* value,
+                           double* d_value_d_f) const {
   const int power = config_.power;
-  for (int k = 0; k <= power; ++k) c[k] = 0.0;
   const float* up = up_.row(row.image_row).data();
   const int cols = num_cols_;
+  auto at = [&](int j) { return (j >= 0 && j < cols) ? static_cast<double>(up[j]) : 0.0; };
+  double s = 0.0, ds = 0.0;
+  const bool cubic = config_.interpolation == RangeInterpolation::kCubic;
   for (int p = row.pixel_begin; p < row.pixel_end; ++p) {
     const int j = bins_[static_cast<size_t>(p)] + n;
-    const double a = (j >= 0 && j < cols) ? up[j] : 0.0;
-    const double a1 = (j + 1 >= 0 && j + 1 < cols) ? up[j + 1] : 0.0;
-    const double b = a1 - a;
-    const double w = weights_[static_cast<size_t>(p)];
-    switch (power) {  // (a + f b)^power expanded in f, without the binomials
-      case 1:
-        c[0] += w * a;
-        c[1] += w * b;
-        break;
-      case 2:
-        c[0] += w * a * a;
-        c[1] += w * a * b;
-        c[2] += w * b * b;
-        break;
-      case 3: {
-        const double wa = w * a, wb = w * b;
-        c[0] += wa * a * a;
-        c[1] += wa * a * b;
-        c[2] += wa * b * b;
-        c[3] += wb * b * b;
-        break;
-      }
-      default: {
-        double ak[5] = {1, a, a * a, a * a * a, a * a * a * a};
-        double bk = 1.0;
-        for (int k = 0; k <= power; ++k) {
-          c[k] += w * ak[power - k] * bk;
-          bk *= b;
-        }
-      }
+    double m, dm;
+    if (cubic) {  // Catmull-Rom through up[j-1 .. j+2], f in [0, 1] between up[j] and up[j+1]
+      const double p0 = at(j - 1), p1 = at(j), p2 = at(j + 1), p3 = at(j + 2);
+      const double c1 = 0.5 * (p2 - p0);
+      const double c2 = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
+      const double c3 = 0.5 * (p3 - p0) + 1.5 * (p1 - p2);
+      m = p1 + f * (c1 + f * (c2 + f * c3));
+      dm = c1 + f * (2.0 * c2 + f * 3.0 * c3);
+    } else {
+      const double p1 = at(j), p2 = at(j + 1);
+      m = p1 + f * (p2 - p1);
+      dm = p2 - p1;
     }
+    // weights_ = psi^power: (psi m)^power = w m^power.
+    const double w = weights_[static_cast<size_t>(p)];
+    const double mp1 = PowMinusOne(m, power);
+    s += w * mp1 * m;
+    ds += w * power * mp1 * dm;
   }
-  for (int k = 0; k <= power; ++k) c[k] *= binomial_[static_cast<size_t>(k)];
+  *value = s;
+  *d_value_d_f = ds;
 }
 
 ceres::FirstOrderFunction* MakeDopplerFirstOrderFunction(const DopplerFactor* factor,

@@ -4,10 +4,16 @@
 // (derivation: docs/conventions.md). The score correlates the down image with the up image
 // shifted back by that amount, per azimuth i and bin b:
 //   S(v) = sum_{i,b: down(i,b) != 0} (down(i,b) * up_i(b - shift_i(v)))^power,
-// with up_i linearly interpolated along range (0 outside the image) and power = 3 as in DRO.
-// Everything that does not depend on v is precomputed, and for each row the sum is expanded as a
-// polynomial in the interpolation fraction, so an evaluation costs O(pixels) in doubles plus
-// O(rows) in the scalar type T.
+// with up_i interpolated along range (0 outside the image) and power = 3 as in DRO.
+// Interpolation along range: linear by default, as in the DRO reference; optionally Catmull-Rom
+// cubic (C1). Linear interpolation favours whole-bin shifts: on synthetic scans it pulls slow
+// speeds towards 0 by 2-7 cm/s (1-2 cm/s at 10-15 m/s), which cubic does not (<= 1 cm/s); but
+// at rest, where all shifts are whole (zero), linear returns exactly 0 on the real stationary
+// Boreas-RT frame while cubic returns |v| = 0.21 m/s (weak lateral observability), and
+// zero-speed detection (gyro bias) relies on the former. See docs/preprocessing.md.
+// The shift is the same for every pixel of a row, so the row's sum and its derivative in the
+// fractional shift are computed in doubles and the scalar type T (double or ceres::Jet) only
+// enters once per row through the chain rule: an evaluation is O(pixels), whatever T is.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -26,8 +32,11 @@ double ScalarPart(const ceres::Jet<T, N>& x) {
   return ScalarPart(x.a);
 }
 
+enum class RangeInterpolation { kCubic, kLinear };
+
 struct DopplerFactorConfig {
   int power = 3;  // exponent of the per-pixel product, 1..4 (DRO: 3)
+  RangeInterpolation interpolation = RangeInterpolation::kLinear;
   // Range of the down-image pixels used (also bounded by the preprocessed window).
   double min_range_m = 4.0;
   double max_range_m = 200.0;
@@ -59,9 +68,8 @@ class DopplerFactor {
     int pixel_end = 0;
     int image_row = 0;
   };
-  // Coefficients c[k] of sum_p (psi_p * (A_p + f * B_p))^power = sum_k c[k] f^k for row r
-  // at integer shift n (A_p = up(b_p + n), B_p = up(b_p + n + 1) - A_p).
-  void RowPolynomial(const Row& row, int n, double* c) const;
+  // Sum over the row's pixels of (psi * up(b + n + f))^power and its derivative in f, f in [0, 1].
+  void RowSum(const Row& row, int n, double f, double* value, double* d_value_d_f) const;
 
   DopplerFactorConfig config_;
   int num_cols_ = 0;
@@ -69,7 +77,6 @@ class DopplerFactor {
   std::vector<int> bins_;        // bin of each used down-image pixel
   std::vector<double> weights_;  // psi^power of each pixel
   core::MatrixXfRow up_;         // copy of the up image
-  std::vector<double> binomial_;
 };
 
 template <typename T>
@@ -81,17 +88,17 @@ T DopplerFactor::Score(const T* v_mps) const {
     vy = (vx > T(3.0)) ? vy + T(config_.vy_bias_mps) : vy + vx * T(config_.vy_bias_mps / 3.0);
   }
   T score = T(0.0);
-  double c[5];
   for (const Row& row : rows_) {
     const T shift = row.gx * vx + row.gy * vy;  // bins
     // Sample up at b - shift = b + n + f with integer n and f in [0, 1).
     const double minus_shift = -ScalarPart(shift);
     const double n_d = floor(minus_shift);
     const T f = -shift - T(n_d);
-    RowPolynomial(row, static_cast<int>(n_d), c);
-    T poly = T(c[config_.power]);
-    for (int k = config_.power - 1; k >= 0; --k) poly = poly * f + T(c[k]);
-    score += poly;
+    const double f_scalar = minus_shift - n_d;
+    double value = 0.0, slope = 0.0;
+    RowSum(row, static_cast<int>(n_d), f_scalar, &value, &slope);
+    // value + slope * (f - f_scalar): exact value, exact first derivatives through f.
+    score += T(value) + slope * (f - T(f_scalar));
   }
   return score;
 }

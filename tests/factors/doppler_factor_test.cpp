@@ -1,0 +1,168 @@
+#include "factors/doppler_factor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "core/radar/preprocess.hpp"
+#include "radar/synthetic_scan.hpp"
+
+namespace threedro::factors {
+namespace {
+
+using testing::RenderScan;
+using testing::RingOfTargets;
+using testing::SyntheticScanSpec;
+
+core::PreprocessedScan SyntheticPreprocessed(const Eigen::Vector2d& v, bool first_row_up = false,
+                                             unsigned seed = 1) {
+  SyntheticScanSpec spec;
+  spec.v_mps = v;
+  spec.first_row_up = first_row_up;
+  spec.seed = seed;
+  return core::Preprocess(RenderScan(spec, RingOfTargets(120, 8.0, 95.0, seed)));
+}
+
+// The score written out pixel by pixel, with the interpolation spelled out as the Catmull-Rom
+// basis (or linear weights), independent of the factor's per-row evaluation.
+double BruteForceScore(const core::PreprocessedScan& s, const Eigen::Vector2d& v, int power,
+                       RangeInterpolation interpolation) {
+  const double k = 2.0 * s.beta_s / s.resolution_m;
+  const int b_lo =
+      std::max(s.bin_begin, static_cast<int>(std::ceil((4.0 - s.range_offset_m) / s.resolution_m)));
+  double score = 0.0;
+  for (int i = 0; i < s.down.rows(); ++i) {
+    const double a = s.azimuths_rad[i];
+    const double shift = k * (std::cos(a) * v.x() + std::sin(a) * v.y());
+    for (int b = b_lo; b < s.bin_end; ++b) {
+      const double psi = s.down(i, b);
+      if (psi == 0.0) continue;
+      const double x = b - shift;
+      const int j = static_cast<int>(std::floor(x));
+      const double f = x - j;
+      auto up = [&](int c) { return (c >= 0 && c < s.up.cols()) ? double(s.up(i, c)) : 0.0; };
+      double m = (1.0 - f) * up(j) + f * up(j + 1);
+      if (interpolation == RangeInterpolation::kCubic) {
+        const double f2 = f * f, f3 = f2 * f;
+        m = up(j - 1) * (-0.5 * f3 + f2 - 0.5 * f) + up(j) * (1.5 * f3 - 2.5 * f2 + 1.0) +
+            up(j + 1) * (-1.5 * f3 + 2.0 * f2 + 0.5 * f) + up(j + 2) * (0.5 * f3 - 0.5 * f2);
+      }
+      score += std::pow(psi * m, power);
+    }
+  }
+  return score;
+}
+
+TEST(DopplerFactor, ScoreMatchesBruteForce) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(6.0, 1.0));
+  for (int power = 1; power <= 4; ++power) {
+    for (RangeInterpolation interp : {RangeInterpolation::kCubic, RangeInterpolation::kLinear}) {
+      DopplerFactorConfig c;
+      c.power = power;
+      c.interpolation = interp;
+      const DopplerFactor f(s, c);
+      ASSERT_GT(f.num_pixels(), 1000);
+      for (const Eigen::Vector2d& v : {Eigen::Vector2d(0, 0), Eigen::Vector2d(6.0, 1.0),
+                                       Eigen::Vector2d(-3.3, 2.7), Eigen::Vector2d(25.1, -4.2)}) {
+        const double expected = BruteForceScore(s, v, power, interp);
+        EXPECT_NEAR(f.Score(v), expected, 1e-9 * std::max(1.0, std::abs(expected)))
+            << "power " << power << " v " << v.transpose();
+      }
+    }
+  }
+}
+
+// Required for every factor: the autodiff gradient equals central differences.
+TEST(DopplerFactor, AutodiffGradientMatchesCentralDifferences) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(8.0, -0.7));
+  for (RangeInterpolation interp : {RangeInterpolation::kCubic, RangeInterpolation::kLinear}) {
+    DopplerFactorConfig config;
+    config.interpolation = interp;
+    const DopplerFactor f(s, config);
+    std::unique_ptr<ceres::FirstOrderFunction> fn(MakeDopplerFirstOrderFunction(&f, 0.5));
+    ASSERT_EQ(fn->NumParameters(), 2);
+    for (const Eigen::Vector2d& v : {Eigen::Vector2d(7.61, -0.53), Eigen::Vector2d(8.237, -0.911),
+                                     Eigen::Vector2d(1.13, 0.27), Eigen::Vector2d(-4.71, 2.09)}) {
+      double cost = 0.0;
+      double grad[2];
+      ASSERT_TRUE(fn->Evaluate(v.data(), &cost, grad));
+      EXPECT_NEAR(cost, -0.5 * f.Score(v), 1e-9 * std::abs(cost));
+      const double h = 1e-7;
+      for (int d = 0; d < 2; ++d) {
+        Eigen::Vector2d vp = v, vm = v;
+        vp[d] += h;
+        vm[d] -= h;
+        const double numeric = -0.5 * (f.Score(vp) - f.Score(vm)) / (2.0 * h);
+        EXPECT_NEAR(grad[d], numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+            << "v " << v.transpose() << " d " << d;
+      }
+      EXPECT_GT(std::abs(grad[0]) + std::abs(grad[1]), 0.0);
+    }
+  }
+}
+
+// Sign proof on a scan rendered with the physical convention (up-chirp measures r + beta rdot):
+// the score, scanned over the velocity, peaks at the true velocity and not at its mirror image.
+void ExpectPeakAt(const Eigen::Vector2d& v_true, bool first_row_up) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(v_true, first_row_up);
+  const DopplerFactor f(s);
+  // Coarse grid (0.5 m/s ~ 1.2 bins of shift, finer than a blurred return), then a fine one.
+  auto argmax = [&](const Eigen::Vector2d& centre, const Eigen::Vector2d& half, double step) {
+    Eigen::Vector2d best = centre;
+    double best_score = -1.0;
+    for (double vx = centre.x() - half.x(); vx <= centre.x() + half.x() + 1e-9; vx += step) {
+      for (double vy = centre.y() - half.y(); vy <= centre.y() + half.y() + 1e-9; vy += step) {
+        const double score = f.Score(Eigen::Vector2d(vx, vy));
+        if (score > best_score) {
+          best_score = score;
+          best = Eigen::Vector2d(vx, vy);
+        }
+      }
+    }
+    return best;
+  };
+  const Eigen::Vector2d coarse = argmax(Eigen::Vector2d(0, 0), Eigen::Vector2d(15, 4), 0.5);
+  const Eigen::Vector2d best = argmax(coarse, Eigen::Vector2d(0.5, 0.5), 0.05);
+  EXPECT_NEAR(best.x(), v_true.x(), 0.1) << "first_row_up " << first_row_up;
+  EXPECT_NEAR(best.y(), v_true.y(), 0.1) << "first_row_up " << first_row_up;
+  EXPECT_GT(f.Score(v_true), 2.0 * f.Score(-v_true));
+}
+
+TEST(DopplerFactor, ForwardMotionPeaksAtPositiveVx) {
+  ExpectPeakAt(Eigen::Vector2d(10.0, 0.0), false);
+  ExpectPeakAt(Eigen::Vector2d(10.0, 0.0), true);
+}
+
+TEST(DopplerFactor, LateralMotionPeaksAtItsSign) {
+  ExpectPeakAt(Eigen::Vector2d(0.0, 3.0), false);
+  ExpectPeakAt(Eigen::Vector2d(2.0, -2.5), true);
+}
+
+TEST(DopplerFactor, RangeLimitsAndBias) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(5.0, 0.0));
+  DopplerFactorConfig near;
+  near.max_range_m = 40.0;
+  EXPECT_LT(DopplerFactor(s, near).num_pixels(), DopplerFactor(s).num_pixels());
+  // With a lateral bias b the factor sees (vx, vy + b) above 3 m/s.
+  DopplerFactorConfig biased;
+  biased.vy_bias_mps = 0.3;
+  const DopplerFactor fb(s, biased);
+  const DopplerFactor f(s);
+  EXPECT_NEAR(fb.Score(Eigen::Vector2d(5.0, -0.3)), f.Score(Eigen::Vector2d(5.0, 0.0)), 1e-9);
+  EXPECT_NEAR(fb.Score(Eigen::Vector2d(1.5, -0.15)), f.Score(Eigen::Vector2d(1.5, 0.0)), 1e-9);
+}
+
+TEST(DopplerFactor, RejectsScansWithoutChirps) {
+  SyntheticScanSpec spec;
+  spec.doppler = false;
+  const core::PreprocessedScan s = core::Preprocess(RenderScan(spec, RingOfTargets(10, 8, 50, 1)));
+  EXPECT_THROW(DopplerFactor f(s), std::invalid_argument);
+  const core::PreprocessedScan d = SyntheticPreprocessed(Eigen::Vector2d::Zero());
+  DopplerFactorConfig c;
+  c.power = 0;
+  EXPECT_THROW(DopplerFactor f(d, c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace threedro::factors
