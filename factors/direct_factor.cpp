@@ -64,6 +64,17 @@ std::vector<Eigen::Vector2d> DirectPixelPositions(const DirectPixels& px, const 
   const Eigen::Vector2d v(x[0], x[1]);
   double vdx = x[0], vdy = x[1];
   ApplyLateralDopplerBias(vy_bias_mps, &vdx, &vdy);
+  core::Pose2 T_wo = px.T_world_origin;
+  if (px.gap_enabled) {
+    core::Pose2 gap;
+    if (px.constant_yaw_rate) {
+      gap = core::ConstantYawRatePose(v, x[2], px.gap_dt_s);
+    } else {
+      gap.yaw_rad = px.gap_yaw_rad;
+      gap.r_m = px.gap_A * v;
+    }
+    T_wo = T_wo * gap;
+  }
   for (int i = 0; i < px.num_rows(); ++i) {
     double yaw;
     Eigen::Matrix2d A;
@@ -76,7 +87,7 @@ std::vector<Eigen::Vector2d> DirectPixelPositions(const DirectPixels& px, const 
     const double shift = px.g_doppler[i].dot(Eigen::Vector2d(vdx, vdy));
     for (int j = px.row_begin[i]; j < px.row_begin[i + 1]; ++j) {
       const Eigen::Vector2d p_origin = core::Rot2(yaw) * px.u[i] * (px.range_m[j] - shift) + A * v;
-      out[j] = px.T_world_origin * p_origin;
+      out[j] = T_wo * p_origin;
     }
   }
   return out;

@@ -34,6 +34,13 @@ struct DirectPixelsConfig {
 struct DirectPixels {
   bool constant_yaw_rate = false;  // state (vx, vy, w) instead of (vx, vy)
   core::Pose2 T_world_origin;      // sensor pose at the motion model's origin time
+  // Bootstrap of a moving start: when set, the origin is T_world_origin * gap(x), the motion over
+  // the gap before the scan under the same state (constant yaw rate: closed form over gap_dt_s;
+  // gyro: yaw gap_yaw_rad and translation gap_A * v).
+  bool gap_enabled = false;
+  double gap_dt_s = 0.0;
+  double gap_yaw_rad = 0.0;
+  Eigen::Matrix2d gap_A = Eigen::Matrix2d::Zero();
   // Per row.
   std::vector<Eigen::Vector2d> u;          // (cos a, sin a)
   std::vector<Eigen::Vector2d> g_doppler;  // measured - true range = g . v_d
@@ -78,11 +85,26 @@ class DirectScore {
   template <typename T>
   T operator()(const T* x) const {
     using Vec2 = Eigen::Matrix<T, 2, 1>;
+    using Mat2 = Eigen::Matrix<T, 2, 2>;
     const double inv_res = 1.0 / map_.resolution_m;
-    const Eigen::Matrix2d Cw = px_->T_world_origin.C() * inv_res;
-    const Eigen::Vector2d e((px_->T_world_origin.r_m.x() - map_.origin_x_m) * inv_res,
-                            (px_->T_world_origin.r_m.y() - map_.origin_y_m) * inv_res);
     const Vec2 v(x[0], x[1]);
+    // World (grid-unit) transform of the motion-model origin: Cw * p + e.
+    Mat2 Cw = (px_->T_world_origin.C() * inv_res).template cast<T>();
+    Vec2 e = Eigen::Vector2d((px_->T_world_origin.r_m.x() - map_.origin_x_m) * inv_res,
+                             (px_->T_world_origin.r_m.y() - map_.origin_y_m) * inv_res)
+                 .template cast<T>();
+    if (px_->gap_enabled) {
+      T yaw_g;
+      Mat2 A_g;
+      if (px_->constant_yaw_rate) {
+        core::ConstantYawRateMotion(x[2], px_->gap_dt_s, &yaw_g, &A_g);
+      } else {
+        yaw_g = T(px_->gap_yaw_rad);
+        A_g = px_->gap_A.template cast<T>();
+      }
+      e += Cw * (A_g * v);
+      Cw = Cw * core::Rot2(yaw_g);
+    }
     T vdx = x[0], vdy = x[1];
     ApplyLateralDopplerBias(vy_bias_, &vdx, &vdy);
     T score(0.0);
@@ -98,12 +120,11 @@ class DirectScore {
         Eigen::Matrix<T, 2, 2> A;
         core::ConstantYawRateMotion(x[2], px_->dt_s[i], &yaw, &A);
         const Vec2 Ru = core::Rot2(yaw) * px_->u[i].template cast<T>();
-        d = Cw.template cast<T>() * Ru;
-        c = Cw.template cast<T>() * (A * v) + e.template cast<T>() - d * shift;
+        d = Cw * Ru;
+        c = Cw * (A * v) + e - d * shift;
       } else {
-        const Eigen::Vector2d dd = Cw * (core::Rot2(px_->yaw_rad[i]) * px_->u[i]);
-        d = dd.template cast<T>();
-        c = (Cw * px_->A[i]).template cast<T>() * v + e.template cast<T>() - d * shift;
+        d = Cw * (core::Rot2(px_->yaw_rad[i]) * px_->u[i]).template cast<T>();
+        c = Cw * (px_->A[i].template cast<T>() * v) + e - d * shift;
       }
       for (int j = b; j < end; ++j) {
         const double r = px_->range_m[j];

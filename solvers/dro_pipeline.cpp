@@ -63,6 +63,8 @@ DroPipeline::DroPipeline(const DroConfig& config, const Eigen::Matrix3d& C_radar
   gyro_bias_initialised_ = config.gyro_bias_prior_radps != 0.0;
 }
 
+DroPipeline::~DroPipeline() = default;
+
 core::Pose2 DroPipeline::RelativePose(const Scan& s, core::Time_us t1_us) const {
   const core::Time_us t0 = s.pre.azimuth_times_us.front();
   if (UsesGyro() || (mode_ == DroMode::kDroD && has_gyro_)) {
@@ -259,6 +261,60 @@ void DroPipeline::UpdateGyroBias(const Scan& s) {
   }
 }
 
+Eigen::Vector3d DroPipeline::CoarseSeed(const Scan& s) const {
+  factors::ObjectiveInputs in;
+  in.pixels = s.pixels.get();
+  in.map = map_.RegistrationView();
+  in.doppler = s.doppler.get();
+  in.doppler_weight = config_.doppler_weight;
+  in.loss_params = config_.loss_params;
+  in.num_parameters = s.pixels->constant_yaw_rate ? 3 : 2;
+  const auto f = factors::MakeObjective(config_.loss, in);
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_cost = 0.0;
+  for (double vx = -10.0; vx <= 40.0; vx += 0.25) {
+    const double x[3] = {vx, 0.0, 0.0};
+    double cost = 0.0;
+    if (f->Evaluate(x, &cost, nullptr) && cost < best_cost) {
+      best_cost = cost;
+      best = Eigen::Vector3d(vx, 0.0, 0.0);
+    }
+  }
+  return best;
+}
+
+void DroPipeline::Bootstrap(Scan* s) {
+  // Scan 0 had no map and (without Doppler) no velocity. Estimate scan 1's velocity with the gap
+  // between the scans driven by the same state, starting from a coarse search over forward speed
+  // (a moving start is 2-3 m off at the first map), give scan 0 that velocity, rebuild the map from
+  // it and repeat; then solve scan 1 as usual.
+  Scan& first = *pending_first_;
+  const core::Time_us t00 = first.pre.azimuth_times_us.front();
+  const core::Time_us t01 = s->pre.azimuth_times_us.front();
+  if (!s->yaw_rates.empty()) first.yaw_rates = s->yaw_rates;  // they cover scan 0 and the gap
+  factors::DirectPixels& px = *s->pixels;
+  px.T_world_origin = first.T_world_origin;
+  px.gap_enabled = true;
+  px.gap_dt_s = core::UsToS(t01 - t00);
+  if (!px.constant_yaw_rate) {
+    const core::ScanMotion gm = core::GyroScanMotion(s->yaw_rates, t00, {t01});
+    px.gap_yaw_rad = gm.yaw_rad[0];
+    px.gap_A = gm.A[0];
+  }
+  Eigen::Vector3d x = first.result.registered ? first.x : CoarseSeed(*s);
+  for (int it = 0; it < 3; ++it) {
+    Solve(s, x, /*allow_guards=*/false);
+    x = s->x;
+    first.x = x;
+    map_ = core::LocalMap(MapConfig(config_));
+    UpdateMap(first);
+  }
+  px.gap_enabled = false;
+  s->T_world_origin = first.T_world_origin * RelativePose(first, t01);
+  px.T_world_origin = s->T_world_origin;
+  Solve(s, x, /*allow_guards=*/false);
+}
+
 void DroPipeline::Emit(Scan* s) {
   s->result.v_mps = s->x.head<2>();
   if (mode_ == DroMode::kDro) s->result.yaw_rate_radps = s->x(2);
@@ -272,17 +328,7 @@ void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::Im
   const Eigen::Vector3d seed = prev_ ? prev_->x : Eigen::Vector3d::Zero();
   Solve(s.get(), seed, /*allow_guards=*/count_ > 1);
 
-  if (count_ == 1 && pending_first_ && UsesDirect() && s->result.registered) {
-    // Bootstrap: scan 0 had no map, so give it scan 1's velocity, rebuild the map from it and
-    // re-solve scan 1 against the better map.
-    Scan& first = *pending_first_;
-    first.x = s->x;
-    map_ = core::LocalMap(MapConfig(config_));
-    UpdateMap(first);
-    s->T_world_origin = first.T_world_origin * RelativePose(first, s->pre.azimuth_times_us.front());
-    s->pixels->T_world_origin = s->T_world_origin;
-    Solve(s.get(), s->x, /*allow_guards=*/false);
-  }
+  if (count_ == 1 && pending_first_ && UsesDirect() && s->result.registered) Bootstrap(s.get());
   if (count_ == 1 && pending_first_) {
     if (UsesDirect() && s->result.registered) {
       pending_first_->result.solve.termination = "bootstrapped: velocity of scan 1";

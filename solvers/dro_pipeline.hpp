@@ -70,6 +70,10 @@ class DroPipeline {
   // names are unknown.
   DroPipeline(const DroConfig& config, const Eigen::Matrix3d& C_radar_dmu, bool has_gyro);
 
+  ~DroPipeline();
+  DroPipeline(const DroPipeline&) = delete;
+  DroPipeline& operator=(const DroPipeline&) = delete;
+
   void SetCallback(Callback cb) { callback_ = std::move(cb); }
 
   // Processes one scan. `imu`: samples from at least the previous scan's first azimuth to this
@@ -93,6 +97,8 @@ class DroPipeline {
   void UpdateMap(const Scan& s);
   core::Pose2 RelativePose(const Scan& s, core::Time_us t1_us) const;  // from s's origin
   void UpdateGyroBias(const Scan& s);
+  void Bootstrap(Scan* s);
+  Eigen::Vector3d CoarseSeed(const Scan& s) const;
   void Emit(Scan* s);
 
   DroConfig config_;

@@ -1,0 +1,15 @@
+# Oxford Radar RobotCar (Navtech CTS350-X, one chirp direction, no gyro in the radar data):
+# mode dro (constant yaw rate as a state). The CTS350-X's Doppler constants are not published,
+# so no Doppler range correction is applied (beta_corr_fact 0).
+estimation:
+  mode: dro
+  max_acceleration: 10.0
+radar:
+  beta_corr_fact: 0.0
+  doppler_enabled: false
+direct:
+  min_range: 4.0
+  max_range: 70.0
+  max_local_map_range: 150.0
+  local_map_res: 0.1
+  local_map_update_alpha: 0.1

@@ -1,0 +1,86 @@
+// Mode `dro` (no gyro) on the 11 real Oxford Radar RobotCar scans against Oxford's optimised
+// frame-to-frame ground truth (gt/radar_odometry.csv: x, y, yaw of the source (later) frame in
+// the destination (earlier) frame; radar frame x forward, y right, z down).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/io/sequence.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/dro_pipeline.hpp"
+#include "test_support.hpp"
+
+namespace threedro {
+namespace {
+
+struct GtPair {
+  core::Time_us src_us, dst_us;
+  double x, y, yaw;
+};
+
+std::vector<GtPair> ReadOxfordGt(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<GtPair> out;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> f;
+    std::string tok;
+    while (std::getline(ss, tok, ',')) f.push_back(tok);
+    if (f.size() < 10) continue;
+    out.push_back(
+        {std::stoll(f[8]), std::stoll(f[9]), std::stod(f[2]), std::stod(f[3]), std::stod(f[7])});
+  }
+  return out;
+}
+
+std::map<core::Time_us, core::Pose2> RunDro(const std::string& dir, const solvers::DroConfig& c) {
+  const core::Sequence seq = core::Sequence::Open(dir);
+  solvers::DroPipeline dro(c, Eigen::Matrix3d::Identity(), false);
+  std::map<core::Time_us, core::Pose2> poses;
+  dro.SetCallback([&](const solvers::ScanResult& r) {
+    poses[r.stamp_us] = r.T_world_stamp;
+    std::printf("scan %zu  v = (%6.3f, %6.3f) m/s  w = %7.4f rad/s  it %3d  %s%s\n", r.index,
+                r.v_mps.x(), r.v_mps.y(), r.yaw_rate_radps, r.solve.iterations,
+                r.degraded ? "DEGRADED " : "", r.solve.termination.substr(0, 40).c_str());
+  });
+  for (size_t i = 0; i < seq.num_scans(); ++i) dro.Process(seq.LoadScan(i), {});
+  dro.Finish();
+  return poses;
+}
+
+TEST(OxfordDro, RelativeMotionMatchesGroundTruth) {
+  const auto dir = testing::SharedData("oxford-2019-01-10-14-36-48-tiny");
+  THREEDRO_REQUIRE_SHARED(dir / "gt" / "radar_odometry.csv");
+  const solvers::DroConfig config =
+      solvers::LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/oxford.yaml");
+  ASSERT_EQ(config.mode, solvers::DroMode::kDro);
+  const auto poses = RunDro(dir.string(), config);
+  const auto gt = ReadOxfordGt((dir / "gt" / "radar_odometry.csv").string());
+  ASSERT_EQ(gt.size(), 10u);
+  double sum_err = 0.0, sum_dist = 0.0, sum_yaw_err = 0.0;
+  for (const GtPair& p : gt) {
+    ASSERT_TRUE(poses.count(p.src_us) && poses.count(p.dst_us));
+    const core::Pose2 rel = poses.at(p.dst_us).Inverse() * poses.at(p.src_us);
+    const double et = std::hypot(rel.r_m.x() - p.x, rel.r_m.y() - p.y);
+    const double ey = std::abs(std::remainder(rel.yaw_rad - p.yaw, 2 * M_PI));
+    std::printf("pair %lld: est (%.3f, %.3f, %.4f)  gt (%.3f, %.3f, %.4f)  err %.3f m %.4f rad\n",
+                static_cast<long long>(p.src_us), rel.r_m.x(), rel.r_m.y(), rel.yaw_rad, p.x, p.y,
+                p.yaw, et, ey);
+    sum_err += et;
+    sum_dist += std::hypot(p.x, p.y);
+    sum_yaw_err += ey;
+  }
+  const double pct = 100.0 * sum_err / sum_dist;
+  std::printf("mean translation error %.2f %% of %.2f m; mean yaw error %.5f rad/pair\n", pct,
+              sum_dist, sum_yaw_err / gt.size());
+  EXPECT_LT(pct, 5.0);
+  EXPECT_LT(sum_yaw_err / gt.size(), 0.01);
+}
+
+}  // namespace
+}  // namespace threedro
