@@ -40,7 +40,7 @@ struct RadarModelConfig {
   double elevation_skirt_db = -12.0;     // below the beam (cosec^2-like skirt towards the road)
   double elevation_sidelobe_db = -25.0;  // above the beam
   // Signal chain. Powers are in units of the mean receiver noise power at far range.
-  double radar_constant = 6e10;       // P = K sigma G^2 / r^4 (r in m, sigma in m^2)
+  double radar_constant = 2e11;       // P = K sigma G^2 / r^4 (r in m, sigma in m^2)
   double phase_noise_range_m = 25.0;  // noise floor rises as 1 + (this / r)^2 towards near range
   double leakage_db = 22.0;           // transmitter leakage at r = 0 above the noise floor
   double leakage_range_m = 0.6;       // its e-folding range

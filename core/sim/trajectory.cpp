@@ -60,10 +60,29 @@ Trajectory Trajectory::FromSamples(const std::vector<Time_us>& times_us,
                                     Eigen::Vector3d::Zero()))
                    .topLeftCorner<3, 3>();
   }
-  tr.dphi_.assign(n, Eigen::Vector3d::Zero());
-  for (int k = 1; k < n; ++k) tr.dphi_[k] = LogSO3(tr.C_[k - 1].transpose() * tr.C_[k]);
+  // A B-spline with the samples as control points would smooth them (it passes through
+  // (c_{k-1} + 4 c_k + c_{k+1}) / 6 at knot k). Iterate the control points until the spline
+  // passes through the resampled poses at the knots (Jacobi on the 1-4-1 system, error x2/3 per
+  // sweep), so the ground truth stays the recorded motion.
   tr.begin_us_ = times_us.front();
   tr.end_us_ = times_us.back();
+  const std::vector<Eigen::Vector3d> p_target = tr.p_;
+  const std::vector<Eigen::Matrix3d> C_target = tr.C_;
+  tr.dphi_.assign(n, Eigen::Vector3d::Zero());
+  for (int iter = 0; iter <= 30; ++iter) {
+    for (int k = 1; k < n; ++k) tr.dphi_[k] = LogSO3(tr.C_[k - 1].transpose() * tr.C_[k]);
+    if (iter == 30) break;
+    std::vector<Eigen::Vector3d> dp(n, Eigen::Vector3d::Zero()), dr(n, Eigen::Vector3d::Zero());
+    for (int k = 1; k + 2 < n; ++k) {
+      const TrajectoryState s = tr.AtSeconds(k * tr.dt_s_);
+      dp[k] = p_target[k] - s.p_enu_m;
+      dr[k] = LogSO3(s.C_enu_radar.transpose() * C_target[k]);
+    }
+    for (int k = 1; k + 2 < n; ++k) {
+      tr.p_[k] += dp[k];
+      tr.C_[k] = tr.C_[k] * ExpSO3<double>(dr[k]);
+    }
+  }
   return tr;
 }
 

@@ -49,7 +49,7 @@ struct WorldConfig {
   double tile_m = 50.0;
   bool moving_vehicles = true;  // per preset: traffic where the preset has it
   Time_us movers_t0_us = 0;     // time at which the movers' start positions hold
-  double ground_sigma0 = 0.02;  // road/terrain reflectivity gamma (constant-gamma clutter model)
+  double ground_sigma0 = 0.1;   // road/terrain gamma [m^2/m^2] (constant-gamma clutter model)
 };
 
 class World {

@@ -1,0 +1,201 @@
+// Whole sequences: the project's readers load them like real ones, the seed fixes every byte,
+// every preset renders, and the tunnel is featureless along its axis.
+#include "core/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/io/sequence.hpp"
+#include "core/lie.hpp"
+#include "test_support.hpp"
+
+namespace threedro::core::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+SimulatorConfig Short(const std::string& scene, double duration_s = 1.0) {
+  SimulatorConfig c;
+  c.route = "loop";
+  c.start_s = 12.0;  // moving
+  c.duration_s = duration_s;
+  c.scene = scene;
+  c.max_range_m = 60.0;
+  c.threads = 2;
+  return c;
+}
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Simulator, RoundTripThroughTheSequenceReader) {
+  testing::TempDir tmp;
+  const std::string dir = (tmp.path() / "boreas-sim").string();
+  size_t last_done = 0, calls = 0;
+  const SimulationSummary s = SimulateSequence(Short("suburbs", 1.5), dir, [&](size_t d, size_t n) {
+    EXPECT_LE(d, n);
+    last_done = d;
+    ++calls;
+  });
+  EXPECT_EQ(s.num_scans, 6u);
+  EXPECT_EQ(last_done, 6u);
+  EXPECT_GE(calls, 1u);
+  EXPECT_FALSE(fs::exists(dir + ".partial"));
+  for (const char* f : {"imu/dmu_imu.csv", "applanix/radar_poses.csv", "calib/T_radar_lidar.txt",
+                        "calib/T_applanix_lidar.txt", "calib/T_applanix_dmu.txt"})
+    EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+
+  SequenceOptions opt;
+  opt.require_calibration = true;
+  const Sequence seq = Sequence::Open(dir, opt);
+  ASSERT_EQ(seq.num_scans(), 6u);
+  const RadarScan scan = seq.LoadScan(0);
+  EXPECT_EQ(scan.num_azimuths(), 400);
+  EXPECT_TRUE(scan.has_doppler());
+  EXPECT_DOUBLE_EQ(scan.resolution_m, 0.04381);
+  EXPECT_DOUBLE_EQ(scan.range_offset_m, -0.31);
+  EXPECT_EQ(scan.stamp_us, scan.azimuth_times_us[0]);  // file name = row-0 time
+  EXPECT_EQ(scan.azimuth_times_us[1] - scan.azimuth_times_us[0], 625);
+  EXPECT_EQ(scan.encoders[0], 7);
+  EXPECT_EQ(scan.encoders[399], 5593);
+  EXPECT_FALSE(scan.is_up_chirp(0));
+  EXPECT_TRUE(scan.is_up_chirp(1));
+  EXPECT_EQ(seq.scan_stamp_us(1) - seq.scan_stamp_us(0), 250000);
+  // IMU at 200 Hz covering the scans.
+  ASSERT_TRUE(seq.has_imu());
+  EXPECT_EQ(seq.imu()[1].t_us - seq.imu()[0].t_us, 5000);
+  EXPECT_LT(seq.imu().front().t_us, seq.scan_stamp_us(0));
+  EXPECT_GT(seq.imu().back().t_us, seq.scan_stamp_us(5) + 250000);
+  // One ground-truth row per scan at its file-name time; the tilted radar's kappa is visible.
+  ASSERT_TRUE(seq.has_ground_truth());
+  for (size_t i = 0; i < seq.num_scans(); ++i) {
+    const auto g = seq.GroundTruthAt(seq.scan_stamp_us(i));
+    ASSERT_TRUE(g.has_value()) << i;
+    const Eigen::Vector3d v = g->v_sensor_mps();
+    EXPECT_GT(v.x(), 5.0);
+    EXPECT_NEAR(v.z() / v.head<2>().norm(), std::tan(0.34 * M_PI / 180), 0.03);
+  }
+  // Calibration: a real rotation between radar and DMU, consistent with the rig.
+  ASSERT_TRUE(seq.has_calibration());
+  SensorRig rig;
+  rig.radar_tilt_rad = 0.34 * M_PI / 180;
+  EXPECT_LT((seq.calibration().T_radar_dmu() - rig.T_radar_dmu()).norm(), 1e-9);
+  EXPECT_GT(RotationAngle(seq.calibration().T_radar_dmu().topLeftCorner<3, 3>()), 1.0);
+}
+
+TEST(Simulator, OlderBoreasRadarIsReadWithItsResolution) {
+  testing::TempDir tmp;
+  const std::string dir = (tmp.path() / "seq").string();
+  SimulatorConfig c = Short("suburbs", 0.5);
+  c.radar = "boreas";
+  SimulateSequence(c, dir);
+  const Sequence seq = Sequence::Open(dir);
+  const RadarScan scan = seq.LoadScan(0);
+  EXPECT_FALSE(scan.has_doppler());
+  EXPECT_DOUBLE_EQ(scan.resolution_m, 0.0596);
+  EXPECT_LT(scan.stamp_us, kResolutionChangeTime_us);
+}
+
+TEST(Simulator, SameSeedSameBytesOtherSeedOtherBytes) {
+  testing::TempDir tmp;
+  const fs::path a = tmp.path() / "a", b = tmp.path() / "b", c = tmp.path() / "c";
+  SimulatorConfig cfg = Short("suburbs", 0.75);
+  SimulateSequence(cfg, a.string());
+  cfg.threads = 1;  // thread count must not matter
+  SimulateSequence(cfg, b.string());
+  cfg.seed = 2;
+  SimulateSequence(cfg, c.string());
+  size_t files = 0;
+  bool any_differs = false;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    EXPECT_EQ(ReadAll(e.path()), ReadAll(b / rel)) << rel;
+    if (rel.parent_path() == "radar" && ReadAll(e.path()) != ReadAll(c / rel)) any_differs = true;
+    ++files;
+  }
+  EXPECT_EQ(files, 3u + 5u);
+  EXPECT_TRUE(any_differs);
+}
+
+TEST(Simulator, RefusesToOverwriteAndCleansUpOnBadConfig) {
+  testing::TempDir tmp;
+  const std::string dir = (tmp.path() / "seq").string();
+  SimulatorConfig c = Short("nonsense");
+  EXPECT_THROW(SimulateSequence(c, dir), ConfigError);
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_FALSE(fs::exists(dir + ".partial"));
+  c = Short("empty", 0.5);
+  SimulateSequence(c, dir);
+  EXPECT_THROW(SimulateSequence(c, dir), ConfigError);
+  c.overwrite = true;
+  EXPECT_NO_THROW(SimulateSequence(c, dir));
+  c.radar = "x";
+  EXPECT_THROW(SimulateSequence(c, dir), ConfigError);
+}
+
+// Every preset produces a short readable sequence with returns well above the noise floor.
+TEST(Simulator, EveryPresetRenders) {
+  for (const std::string scene : {"suburbs", "urban", "forest", "tunnel", "skyway", "freeway"}) {
+    testing::TempDir tmp;
+    const std::string dir = (tmp.path() / scene).string();
+    const SimulationSummary s = SimulateSequence(Short(scene, 0.5), dir);
+    EXPECT_EQ(s.num_scans, 2u) << scene;
+    EXPECT_GT(s.num_scatterers, 100u) << scene;
+    const RadarScan scan = Sequence::Open(dir).LoadScan(1);
+    int strong = 0;
+    for (int i = 0; i < scan.num_azimuths(); ++i)
+      for (int j = 100; j < scan.num_bins(); ++j) strong += scan.power(i, j) * 255 > 90;
+    EXPECT_GT(strong, 10) << scene;  // skyway and freeway are sparse by design
+  }
+}
+
+// Occupancy of the world's scatterers in road coordinates (s along, d across), 0.5 m cells, and
+// its normalised autocorrelation at a lag of 4 m along and across the road.
+void Autocorrelation(const std::string& scene, double* along, double* across) {
+  SimulatorConfig c;
+  c.route = "straight";
+  c.scene = scene;
+  c.duration_s = 20;
+  c.max_range_m = 40;
+  const Simulation sim = BuildSimulation(c);
+  const TrajectoryState s0 = sim.trajectory.At(sim.scan_times_us.front());
+  const Eigen::Vector2d o = s0.p_enu_m.head<2>();
+  const Eigen::Vector2d dir = (s0.C_enu_radar.col(0)).head<2>().normalized();
+  const Eigen::Vector2d left(-dir.y(), dir.x());
+  const int ns = 200, nd = 60;  // 100 m x 30 m
+  Eigen::MatrixXd occ = Eigen::MatrixXd::Zero(ns, nd);
+  std::vector<const Scatterer*> found;
+  sim.world->Query(o + 50.0 * dir, 80.0, &found);
+  for (const Scatterer* sc : found) {
+    const Eigen::Vector2d rel = sc->p_m.head<2>() - o;
+    const int i = static_cast<int>(std::floor(rel.dot(dir) / 0.5));
+    const int j = static_cast<int>(std::floor((rel.dot(left) + 15.0) / 0.5));
+    if (i >= 0 && i < ns && j >= 0 && j < nd) occ(i, j) = 1.0;
+  }
+  const double m = occ.mean();
+  const Eigen::MatrixXd z = occ.array() - m;
+  const double var = z.squaredNorm();
+  const int lag = 8;
+  *along = (z.topRows(ns - lag).array() * z.bottomRows(ns - lag).array()).sum() / var;
+  *across = (z.leftCols(nd - lag).array() * z.rightCols(nd - lag).array()).sum() / var;
+}
+
+TEST(Simulator, TunnelIsFeaturelessAlongItsAxis) {
+  double t_along, t_across, s_along, s_across;
+  Autocorrelation("tunnel", &t_along, &t_across);
+  Autocorrelation("suburbs", &s_along, &s_across);
+  EXPECT_GT(t_along, 0.9);            // shifting along the axis changes nothing
+  EXPECT_LT(t_across, 0.2);           // shifting across it does
+  EXPECT_LT(s_along, t_along - 0.4);  // unlike a suburb
+}
+
+}  // namespace
+}  // namespace threedro::core::sim
