@@ -1,0 +1,52 @@
+// `threedro report`: our runs next to the 3DRO paper's per-route tables. Each run folder holds the
+// metrics.csv that `threedro run` writes beside report.md.
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "apps/command.hpp"
+#include "apps/common_flags.hpp"
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "solvers/run_report.hpp"
+
+DEFINE_string(runs, "", "report: run folders (output of `threedro run`), comma separated");
+DEFINE_string(reference, THREEDRO_SOURCE_DIR "/data/reference",
+              "report: folder with the paper's tables (se3_per_route.csv, ...)");
+
+namespace threedro::apps {
+namespace {
+
+int RunReport() {
+  if (FLAGS_runs.empty()) throw core::ConfigError("--runs DIR[,DIR...] is required");
+  std::vector<solvers::MetricsRow> rows;
+  std::stringstream list(FLAGS_runs);
+  for (std::string dir; std::getline(list, dir, ',');) {
+    if (dir.empty()) continue;
+    const auto path = std::filesystem::path(dir) / "metrics.csv";
+    if (!std::filesystem::exists(path)) {
+      throw core::DataError(path.string(), 0, "missing (is this a `threedro run` output folder?)");
+    }
+    const auto r = solvers::ReadMetricsCsv(path.string());
+    rows.insert(rows.end(), r.begin(), r.end());
+  }
+  std::string csv;
+  const std::string md = solvers::ComparisonReport(rows, FLAGS_reference, &csv);
+  std::cout << md;
+  if (!FLAGS_out.empty()) {
+    const std::filesystem::path out(FLAGS_out);
+    core::WriteFileAtomic((out / "comparison.md").string(), md);
+    core::WriteFileAtomic((out / "comparison.csv").string(), csv);
+    std::cout << "\nwrote " << (out / "comparison.md").string() << " and comparison.csv\n";
+  }
+  if (!FLAGS_csv.empty()) core::WriteFileAtomic(FLAGS_csv, csv);
+  return 0;
+}
+
+}  // namespace
+}  // namespace threedro::apps
+
+THREEDRO_REGISTER_COMMAND("report", "our runs next to the 3DRO paper's per-route tables",
+                          "--runs=DIR[,DIR...] [--reference=data/reference] [--out=DIR] "
+                          "[--csv=FILE]",
+                          {"runs", "reference", "out", "csv"}, threedro::apps::RunReport);

@@ -1,0 +1,118 @@
+// Run report and paper comparison on a synthetic run: a radar tilted by 1 deg drives 720 m; the
+// ground truth is built by integrating the true radar-frame twist, the "estimate" keeps only the
+// planar velocity. 3DRO (kappa = tan a) must beat 3DRO No v_z in SE(3), and the files must parse.
+#include "solvers/run_report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "core/lie.hpp"
+#include "solvers/pose_integrator.hpp"
+#include "tests/test_support.hpp"
+
+namespace threedro {
+namespace {
+
+TEST(RunReport, RanksVariantsAndComparesWithThePaper) {
+  const double a = 1.0 * M_PI / 180.0;
+  const Eigen::Matrix3d C_vehicle_radar = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal() *
+                                          core::ExpSO3<double>(Eigen::Vector3d(0.0, a, 0.0));
+  const core::Time_us t0 = 1'700'000'000'000'000;
+  std::vector<core::VelocityRecord> truth, estimate;
+  std::vector<core::ImuSample> gyro;
+  for (int i = 0; i < 240; ++i) {
+    core::VelocityRecord r;
+    r.scan_us = t0 + i * 250'000;
+    r.first_azimuth_us = r.scan_us;
+    r.last_azimuth_us = r.scan_us + 249'000;
+    r.v_mps = C_vehicle_radar.transpose() * Eigen::Vector3d(12.0, 0.0, 0.0);
+    truth.push_back(r);
+    r.v_mps.z() = 0.0;
+    estimate.push_back(r);
+  }
+  for (core::Time_us t = t0; t <= truth.back().scan_us + 5'000; t += 5'000) {
+    core::ImuSample s;
+    s.t_us = t;
+    const double yaw_rate = 0.08 * std::sin(1e-6 * static_cast<double>(t - t0) * 0.1);
+    s.gyro_radps = C_vehicle_radar.transpose() * Eigen::Vector3d(0.0, 0.0, yaw_rate);
+    gyro.push_back(s);
+  }
+  const auto gt_run = solvers::IntegrateVelocities(truth, gyro);
+  // Ground truth rows: T_enu_k = T_enu_0 T_0_k with the radar z down at the start.
+  const core::Matrix4d T_enu_0 =
+      core::MakeSE3(core::ExpSO3<double>(Eigen::Vector3d(0, 0, 0.4)) * C_vehicle_radar,
+                    Eigen::Vector3d(100.0, 200.0, 50.0));
+  std::vector<core::GroundTruthPose> gt;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const core::Matrix4d T = T_enu_0 * gt_run.T_0_k[k];
+    core::GroundTruthPose row;
+    row.t_us = truth[k].scan_us;
+    row.p_enu_m = T.topRightCorner<3, 1>();
+    row.v_enu_mps = T.topLeftCorner<3, 3>() * truth[k].v_mps;
+    core::C_enu_sensorToYpr(T.topLeftCorner<3, 3>(), &row.heading_rad, &row.pitch_rad,
+                            &row.roll_rad);
+    gt.push_back(row);
+  }
+
+  testing::TempDir tmp;
+  const std::string out = tmp.path().string(), seq = "boreas-2024-12-03-12-54";
+  solvers::PoseIntegratorConfig config;
+  config.bias.estimate = false;
+  config.vz.kappa = std::tan(a);
+  const auto with_vz = solvers::IntegratePoses(estimate, gyro, Eigen::Matrix3d::Identity(), config);
+  config.vz.model = "none";
+  const auto no_vz = solvers::IntegratePoses(estimate, gyro, Eigen::Matrix3d::Identity(), config);
+  core::WriteOdometryTxt(out + "/odometry/" + seq + ".txt", with_vz.poses);
+  core::WriteOdometryTxt(out + "/odometry_no_vz/" + seq + ".txt", no_vz.poses);
+
+  solvers::RunReportInput input;
+  input.out_dir = out;
+  input.sequence = seq;
+  input.route = "suburbs";
+  input.gt = gt;
+  input.velocities = estimate;
+  input.velocities_with_vz = with_vz.velocities;
+  input.timing.integration_us_per_scan = 12.0;
+  const solvers::RunSummary s = solvers::EvaluateRun(input);
+  ASSERT_EQ(s.se3.count("3dro"), 1u);
+  ASSERT_EQ(s.se3.count("3dro_no_vz"), 1u);
+  EXPECT_EQ(s.se3.count("dro"), 0u);  // no odometry_se2 file in this run
+  EXPECT_LT(s.se3.at("3dro").t_percent, 0.05);
+  // Without v_z the trajectory leaves the ground truth by tan(1 deg) = 1.7 % of the distance.
+  EXPECT_GT(s.se3.at("3dro_no_vz").t_percent, 1.0);
+  // In SE(2) the vertical drift is projected away: both variants agree with the ground truth.
+  EXPECT_LT(s.se2.at("3dro_no_vz").t_percent, 0.1);
+  EXPECT_NEAR(s.vz_none_rmse, 12.0 * std::sin(a), 1e-6);
+  EXPECT_LT(s.vz_model_rmse, 1e-6);
+
+  solvers::WriteRunReport(out, {s});
+  ASSERT_TRUE(std::filesystem::exists(out + "/report.md"));
+  const auto rows = solvers::ReadMetricsCsv(out + "/metrics.csv");
+  ASSERT_FALSE(rows.empty());
+  std::string csv;
+  const std::string md =
+      solvers::ComparisonReport(rows, std::string(THREEDRO_SOURCE_DIR) + "/data/reference", &csv);
+  EXPECT_NE(md.find("| suburbs | 1.38 / 0.58 | - / - | 0.55 / 0.09 |"), std::string::npos) << md;
+  EXPECT_NE(csv.find("se3,suburbs,3dro,paper,0.31,0.09"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("se3,suburbs,3dro_no_vz,ours,"), std::string::npos);
+}
+
+TEST(RunReport, RejectsMalformedMetrics) {
+  testing::TempDir tmp;
+  const std::string path = (tmp.path() / "metrics.csv").string();
+  std::ofstream(path) << "sequence,route,variant,mode,t_err_percent,r_err_deg_per_100m,"
+                         "num_segments\nseq,suburbs,3dro,se3,abc,0.1,3\n";
+  try {
+    solvers::ReadMetricsCsv(path);
+    FAIL() << "expected DataError";
+  } catch (const core::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.csv:2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace threedro
