@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/eval/evaluation_report.hpp"
 #include "core/eval/odometry_evaluation.hpp"
+#include "core/eval/velocity_evaluation.hpp"
 #include "core/io/csv_io.hpp"
 
 DEFINE_string(pred, "", "folder of <sequence>.txt odometry results (rows: t_us + 3x4 of T_k_0)");
@@ -21,6 +22,9 @@ DEFINE_string(sequences, "",
               "prediction is an error");
 DEFINE_bool(per_length, false, "also print the errors per segment length (100 .. 800 m)");
 DEFINE_int32(eval_step, 4, "a segment starts at every N-th frame (4 = devkit radar benchmark)");
+DEFINE_string(velocity, "",
+              "also (or, without --pred, only) compare the velocity logs <sequence>.csv in this "
+              "folder with the ground-truth body velocity");
 DEFINE_int64(match_tol_us, 0,
              "prediction and ground-truth rows pair when their times differ by at most this [us]");
 
@@ -43,8 +47,10 @@ int RunEvaluate() {
   request.pred_dir = FLAGS_pred;
   request.gt_root = FLAGS_gt;
   request.sequences = SplitComma(FLAGS_sequences);
-  if (FLAGS_mode.empty()) throw core::ConfigError("evaluate: --mode se3|se2 is required");
-  request.options.mode = core::ParseOdometryMode(FLAGS_mode);
+  if (!FLAGS_pred.empty() && FLAGS_mode.empty()) {
+    throw core::ConfigError("evaluate: --mode se3|se2 is required");
+  }
+  if (!FLAGS_mode.empty()) request.options.mode = core::ParseOdometryMode(FLAGS_mode);
   request.options.kitti.step_size = FLAGS_eval_step;
   request.options.match_tolerance_us = FLAGS_match_tol_us;
   if (FLAGS_eval_step < 1) throw core::ConfigError("evaluate: --eval_step must be >= 1");
@@ -61,19 +67,37 @@ int RunEvaluate() {
     }
   }
 
-  const core::EvaluationReport report = core::RunEvaluation(request);
-  std::cout << core::FormatEvaluationTable(report, FLAGS_per_length);
-  if (!FLAGS_csv.empty()) core::WriteFileAtomic(FLAGS_csv, core::EvaluationCsv(report));
-  if (!FLAGS_route_csv.empty()) core::WriteFileAtomic(FLAGS_route_csv, core::RouteCsv(report));
+  if (FLAGS_pred.empty() && FLAGS_velocity.empty()) {
+    throw core::ConfigError("evaluate: give --pred (odometry) and/or --velocity (velocity logs)");
+  }
+  // Compute everything before writing anything, so an error leaves no partial output.
+  core::EvaluationReport report;
+  if (!FLAGS_pred.empty()) report = core::RunEvaluation(request);
+  core::VelocityReport velocity;
+  if (!FLAGS_velocity.empty()) {
+    if (FLAGS_gt.empty()) throw core::ConfigError("evaluate: no ground-truth root given (--gt)");
+    core::VelocityMetricsOptions vopt;
+    vopt.exact_tolerance_us = FLAGS_match_tol_us;
+    velocity = core::RunVelocityEvaluation(FLAGS_velocity, FLAGS_gt, request.sequences, vopt);
+  }
+  if (!FLAGS_pred.empty()) {
+    std::cout << core::FormatEvaluationTable(report, FLAGS_per_length);
+    if (!FLAGS_csv.empty()) core::WriteFileAtomic(FLAGS_csv, core::EvaluationCsv(report));
+    if (!FLAGS_route_csv.empty()) core::WriteFileAtomic(FLAGS_route_csv, core::RouteCsv(report));
+  }
+  if (!FLAGS_velocity.empty()) {
+    std::cout << (FLAGS_pred.empty() ? "" : "\n") << core::FormatVelocityTable(velocity);
+  }
   return 0;
 }
 
 }  // namespace
 
-THREEDRO_REGISTER_COMMAND("evaluate",
-                          "KITTI odometry errors (as the Boreas devkit) of predictions vs ground "
-                          "truth",
-                          "--pred DIR --gt ROOT --mode se3|se2 [--csv FILE] [--routes FILE]",
-                          {"pred", "gt", "mode", "csv", "routes", "route_csv", "sequences",
-                           "per_length", "eval_step", "match_tol_us"},
-                          RunEvaluate);
+THREEDRO_REGISTER_COMMAND(
+    "evaluate",
+    "KITTI odometry errors (as the Boreas devkit) of predictions vs ground "
+    "truth",
+    "--pred DIR --gt ROOT --mode se3|se2 [--csv FILE] [--routes FILE] [--velocity DIR]",
+    {"pred", "gt", "mode", "csv", "routes", "route_csv", "sequences", "per_length", "eval_step",
+     "match_tol_us", "velocity"},
+    RunEvaluate);
