@@ -306,7 +306,7 @@ void DroPipeline::Bootstrap(Scan* s) {
     Solve(s, x, /*allow_guards=*/false);
     x = s->x;
     first.x = x;
-    map_ = core::LocalMap(MapConfig(config_));
+    map_.Clear();
     UpdateMap(first);
   }
   px.gap_enabled = false;

@@ -94,14 +94,50 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
   const int col_lo = std::max(0, cc - span), col_hi = std::min(n - 1, cc + span);
   const float* img = scan.image->data();
 
+  // Support of the scan: blocks of kBlock cells near a non-zero pixel (dilated to cover the
+  // bilinear interpolation across the azimuth gap, ~1.3 m at 80 m, and the Doppler shift). Cells
+  // outside it sample 0 and only decay, which skips the polar lookup for most of the map.
+  constexpr int kBlock = 10;
+  const int nb = (row_hi - row_lo) / kBlock + 1, mb = (col_hi - col_lo) / kBlock + 1;
+  std::vector<unsigned char> support(static_cast<size_t>(nb) * mb, 0);
+  const int dil = static_cast<int>(std::ceil(3.0 / (kBlock * res)));
+  for (int i = 0; i < M; ++i) {
+    const float* row = img + static_cast<size_t>(i) * B;
+    const Pose2& T = scan.T_world_sensor[i];
+    const double az = scan.azimuth0_rad + i * az_step;
+    const Eigen::Vector2d u = T.C() * Eigen::Vector2d(std::cos(az), std::sin(az));
+    int last_b = -1, last_c = -1;
+    for (int j = 0; j < B; ++j) {
+      if (row[j] <= 0.0f) continue;
+      const double range = j * scan.resolution_m + scan.range_offset_m;
+      if (range > r_max + 3.0) break;
+      const Eigen::Vector2d p = T.r_m + u * range;
+      const int br = static_cast<int>(std::floor(((p.x() - origin_x_m_) / res - row_lo) / kBlock));
+      const int bc = static_cast<int>(std::floor(((p.y() - origin_y_m_) / res - col_lo) / kBlock));
+      if (br == last_b && bc == last_c) continue;
+      last_b = br;
+      last_c = bc;
+      for (int a = std::max(0, br - dil); a <= std::min(nb - 1, br + dil); ++a) {
+        for (int b = std::max(0, bc - dil); b <= std::min(mb - 1, bc + dil); ++b) {
+          support[static_cast<size_t>(a) * mb + b] = 1;
+        }
+      }
+    }
+  }
+
   for (int r = row_lo; r <= row_hi; ++r) {
     float* out = raw_.ptr<float>(r);
     const double x = origin_x_m_ + r * res;
+    const unsigned char* sup = support.data() + static_cast<size_t>((r - row_lo) / kBlock) * mb;
     for (int c = col_lo; c <= col_hi; ++c) {
       const Eigen::Vector2d p(x, origin_y_m_ + c * res);
       const Eigen::Vector2d d = p - pc;
       const double d2 = d.squaredNorm();
       if (d2 < r_min2 || d2 > r_max2) continue;
+      if (!sup[(c - col_lo) / kBlock]) {
+        out[c] *= (1.0f - a);
+        continue;
+      }
       // The row this cell's azimuth falls on (in the centre frame), then the exact polar
       // coordinates in that row's sensor frame.
       const Eigen::Vector2d dc_ = C_c_w * d;
@@ -140,6 +176,14 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
   cv::minMaxLoc(raw_(roi), nullptr, &raw_max);
   cv::minMaxLoc(blurred_(roi), nullptr, &blur_max);
   scale_ = blur_max > 0.0 ? static_cast<float>(raw_max / blur_max) : 1.0f;
+}
+
+void LocalMap::Clear() {
+  raw_.setTo(0.0f);
+  blurred_.setTo(0.0f);
+  num_updates_ = 0;
+  anchored_ = false;
+  scale_ = 1.0f;
 }
 
 MapView LocalMap::RegistrationView() const {

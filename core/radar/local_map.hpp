@@ -66,6 +66,9 @@ class LocalMap {
   // first update copies the scan; later ones low-pass filter. Then refreshes the blurred copy.
   void Update(const PlacedScan& scan, const Pose2& T_world_centre);
 
+  // Forgets everything (the grid stays allocated).
+  void Clear();
+
   MapView RegistrationView() const;
 
   // Bilinear lookups at a world point (0 outside the grid), for tests and display.

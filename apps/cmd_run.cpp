@@ -1,0 +1,128 @@
+// `threedro run`: DRO planar velocities (and DRO's own SE(2) odometry) for one sequence.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "apps/command.hpp"
+#include "apps/common_flags.hpp"
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "core/io/sequence.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/dro_pipeline.hpp"
+
+DEFINE_string(dro_loss, "", "run: direct objective (dro_cubic, linear, ls_huber, ls_cauchy)");
+DEFINE_string(dro_solver, "", "run: lbfgs or gradient_ascent");
+DEFINE_int32(dro_max_scans, 0, "run: process at most this many scans (0: all)");
+
+namespace threedro::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+void Progress(size_t done, size_t total, double elapsed_s) {
+  const double rate = elapsed_s > 0 ? done / elapsed_s : 0.0;
+  const double eta = rate > 0 ? (total - done) / rate : 0.0;
+  const int width = 30;
+  const int filled = total ? static_cast<int>(width * done / total) : width;
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu  %.2f scans/s  ETA %.0f s   ",
+               std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done,
+               total, rate, eta);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+int RunDro() {
+  if (FLAGS_sequence.empty() || FLAGS_out.empty()) {
+    throw core::ConfigError("run: --sequence and --out are required");
+  }
+  solvers::DroConfig config;
+  if (!FLAGS_config.empty()) config = solvers::LoadDroConfig(FLAGS_config);
+  if (!FLAGS_mode.empty()) config.mode = solvers::ParseDroMode(FLAGS_mode);
+  if (!FLAGS_dro_loss.empty()) config.loss = FLAGS_dro_loss;
+  if (!FLAGS_dro_solver.empty()) config.solver.method = FLAGS_dro_solver;
+
+  const core::Sequence seq = core::Sequence::Open(FLAGS_sequence);
+  const bool has_gyro = seq.has_imu() && config.mode != solvers::DroMode::kDro;
+  const Eigen::Matrix3d C_radar_imu = seq.T_radar_imu().topLeftCorner<3, 3>();
+  solvers::DroPipeline dro(config, C_radar_imu, has_gyro);
+
+  std::vector<core::VelocityRecord> velocities;
+  std::vector<core::StampedPose> poses;
+  std::ostringstream log;
+  solvers::StageTimes total;
+  int degraded = 0;
+  core::Pose2 T_world_0;
+  log << "# threedro run " << seq.name() << "\n# scan_us,vx_mps,vy_mps,yaw_rate_radps,iterations,"
+      << "final_cost,degraded,direct_pixels,doppler_pixels,preprocess_s,setup_s,solve_s,map_s,"
+      << "termination\n";
+  dro.SetCallback([&](const solvers::ScanResult& r) {
+    core::VelocityRecord v;
+    v.scan_us = r.stamp_us;
+    v.first_azimuth_us = r.first_azimuth_us;
+    v.last_azimuth_us = r.last_azimuth_us;
+    v.v_mps = Eigen::Vector3d(r.v_mps.x(), r.v_mps.y(), 0.0);
+    velocities.push_back(v);
+    if (poses.empty()) T_world_0 = r.T_world_stamp;
+    // T_k_0 = inv(T_world_k) * T_world_0.
+    poses.push_back({r.stamp_us, (r.T_world_stamp.Inverse() * T_world_0).ToSE3()});
+    degraded += r.degraded ? 1 : 0;
+    total.preprocess_s += r.times.preprocess_s;
+    total.setup_s += r.times.setup_s;
+    total.solve_s += r.times.solve_s;
+    total.map_s += r.times.map_s;
+    log << r.stamp_us << "," << r.v_mps.x() << "," << r.v_mps.y() << "," << r.yaw_rate_radps << ","
+        << r.solve.iterations << "," << r.solve.final_cost << "," << r.degraded << ","
+        << r.num_direct_pixels << "," << r.num_doppler_pixels << "," << r.times.preprocess_s << ","
+        << r.times.setup_s << "," << r.times.solve_s << "," << r.times.map_s << ",\""
+        << r.solve.termination << "\"\n";
+  });
+
+  size_t n = seq.num_scans();
+  if (FLAGS_dro_max_scans > 0) n = std::min(n, static_cast<size_t>(FLAGS_dro_max_scans));
+  const auto t0 = std::chrono::steady_clock::now();
+  core::Time_us prev_first_us = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const core::RadarScan scan = seq.LoadScan(i);
+    std::vector<core::ImuSample> imu;
+    if (has_gyro) {
+      const core::Time_us from = i == 0 ? scan.azimuth_times_us.front() : prev_first_us;
+      imu = seq.ImuBetween(from, scan.azimuth_times_us.back());
+    }
+    prev_first_us = scan.azimuth_times_us.front();
+    dro.Process(scan, imu);
+    if (FLAGS_progress) {
+      Progress(i + 1, n,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  dro.Finish();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  log << "# mode " << solvers::DroModeName(dro.mode()) << ", loss " << config.loss << ", solver "
+      << config.solver.method << "\n# scans " << velocities.size() << ", degraded " << degraded
+      << ", wall " << wall_s << " s (" << (wall_s > 0 ? velocities.size() / wall_s : 0.0)
+      << " scans/s)\n# stage totals [s]: preprocess " << total.preprocess_s << ", setup "
+      << total.setup_s << ", solve " << total.solve_s << ", map " << total.map_s << "\n";
+  const fs::path out(FLAGS_out);
+  core::WriteVelocityCsv((out / "velocities" / (seq.name() + ".csv")).string(), velocities);
+  core::WriteOdometryTxt((out / "odometry_se2" / (seq.name() + ".txt")).string(), poses);
+  core::WriteFileAtomic((out / "logs" / (seq.name() + "_dro.log")).string(), log.str());
+  std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
+            << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, "
+            << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> " << out.string()
+            << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace threedro::apps
+
+THREEDRO_REGISTER_COMMAND("run", "DRO planar velocity and SE(2) odometry of one sequence",
+                          "threedro run --sequence SEQDIR --out OUTDIR [--config FILE.yaml] "
+                          "[--mode dro|dro-g|dro-d|dro-gd]",
+                          {"sequence", "out", "config", "mode", "progress", "dro_loss",
+                           "dro_solver", "dro_max_scans"},
+                          threedro::apps::RunDro);
