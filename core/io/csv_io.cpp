@@ -43,7 +43,7 @@ struct Table {
   }
 };
 
-// Reads a table; the first non-blank line is a header when allowed and its first field is not a
+// Reads a table; the first non-blank line is a header when allowed and none of its fields is a
 // number. Blank lines are skipped. Throws on a missing file or one without data rows.
 Table ReadTable(const std::string& path, Delimiter delim, bool allow_header = true) {
   Table table;
@@ -56,7 +56,9 @@ Table ReadTable(const std::string& path, Delimiter delim, bool allow_header = tr
     if (text::IsBlank(line)) continue;
     if (first && allow_header) {
       table.Split(line, &fields);
-      if (!fields.empty() && !text::LooksNumeric(fields[0])) {
+      // A header has no numeric field; a row with a broken first field is data (and fails).
+      if (std::none_of(fields.begin(), fields.end(),
+                       [](std::string_view f) { return text::LooksNumeric(f); })) {
         table.header.assign(fields.begin(), fields.end());
         first = false;
         continue;

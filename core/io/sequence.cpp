@@ -32,8 +32,10 @@ Sequence Sequence::Open(const std::string& dir, const SequenceOptions& options) 
   Sequence seq;
   seq.dir_ = dir;
   seq.options_ = options;
-  // "a/b/" has an empty filename; take the last non-empty component.
-  seq.name_ = (root.has_filename() ? root : root.parent_path()).filename().string();
+  // "a/b/" and "." have no useful filename: name the folder after its normalised path.
+  fs::path normal = fs::absolute(root, ec).lexically_normal();
+  if (!normal.has_filename()) normal = normal.parent_path();
+  seq.name_ = normal.filename().string();
 
   // Radar scans, sorted by their file-name time.
   const fs::path radar = root / "radar";

@@ -291,6 +291,15 @@ TEST(CsvIoBadInput, NonIncreasingTimeIsRejected) {
   ExpectDataError([&] { ReadDmuImuCsv(dmu.string()); }, {"dmu.csv:3:", "not after"});
 }
 
+TEST(CsvIoBadInput, BrokenFirstRowIsNotTakenForAHeader) {
+  TempDir tmp;
+  const auto path = tmp.path() / "radar_poses.csv";
+  WriteText(
+      path,
+      "1630597331060160x,0,0,0,0,0,0,0,0,0,0,0,0\n1630597331310779,0,0,0,0,0,0,0,0,0,0,0,0\n");
+  ExpectDataError([&] { ReadPosesCsv(path.string()); }, {"radar_poses.csv:1:", "not a number"});
+}
+
 TEST(CsvIoBadInput, OdometryHasNoHeader) {
   TempDir tmp;
   const auto path = tmp.path() / "seq.txt";

@@ -99,8 +99,9 @@ TEST(Sequence, DiscoversScansInTimeOrder) {
     EXPECT_EQ(fs::path(seq.scan_path(i)).filename().string(),
               std::to_string(seq.scan_stamp_us(i)) + ".png");
   }
-  // Trailing slash gives the same name.
+  // Trailing slash or "." give the same name.
   EXPECT_EQ(Sequence::Open(ts.dir.string() + "/").name(), "boreas-2024-12-03-12-54");
+  EXPECT_EQ(Sequence::Open((ts.dir / ".").string()).name(), "boreas-2024-12-03-12-54");
 }
 
 TEST(Sequence, LoadScanDecodesTheRightFileOnDemand) {
