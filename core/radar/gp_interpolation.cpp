@@ -74,15 +74,19 @@ void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float m
   const int cols = static_cast<int>(in.cols());
   bin_begin = std::max(bin_begin, 0);
   bin_end = std::min(bin_end, cols);
-  out->setZero(rows, cols);
-  if (bin_end <= bin_begin || rows == 0) return;
+  out->resize(rows, cols);  // no reallocation when the size is unchanged
+  if (bin_end <= bin_begin || rows == 0) {
+    out->setZero();
+    return;
+  }
   const int hb = config_.half_bins;
   const int width = bin_end - bin_begin;
   const int padded = width + 2 * hb;
 
   // Mean-subtracted chirp rows with hb zeros on each side; index = row / 2 (rows of this parity).
   const int chirp_rows = (rows - parity + 1) / 2;
-  std::vector<float> pad(static_cast<size_t>(chirp_rows) * padded, 0.0f);
+  thread_local std::vector<float> pad;  // reused between scans: first touches are costly
+  pad.assign(static_cast<size_t>(chirp_rows) * padded, 0.0f);
   for (int k = 0; k < chirp_rows; ++k) {
     const float* src = in.row(2 * k + parity).data() + bin_begin;
     float* dst = pad.data() + static_cast<size_t>(k) * padded + hb;
@@ -91,7 +95,11 @@ void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float m
 
   for (int i = 0; i < rows; ++i) {
     const GpStencil& st = ((i - parity) % 2 == 0) ? smooth_ : interp_;
-    float* acc = out->row(i).data() + bin_begin;
+    float* row_out = out->row(i).data();
+    std::fill(row_out, row_out + bin_begin, 0.0f);
+    std::fill(row_out + bin_end, row_out + cols, 0.0f);
+    float* acc = row_out + bin_begin;
+    std::fill(acc, acc + width, 0.0f);
     for (size_t r = 0; r < st.row_offsets.size(); ++r) {
       const int src_row = i + st.row_offsets[r];
       if (src_row < 0 || src_row >= rows) continue;  // zero outside the scan

@@ -60,7 +60,12 @@ void BlurRow(float* row, int begin, int end, const std::vector<float>& kernel,
   scratch->resize(static_cast<size_t>(n + 2 * h));
   float* s = scratch->data();
   const float* x = row + begin;
-  for (int i = 0; i < n + 2 * h; ++i) s[i] = x[Reflect(i - h, n)];
+  // Only the 2h padding samples need the reflection.
+  for (int i = 0; i < h; ++i) {
+    s[i] = x[Reflect(i - h, n)];
+    s[n + h + i] = x[Reflect(n + i, n)];
+  }
+  std::copy(x, x + n, s + h);
   float* y = row + begin;
   for (int c = 0; c < n; ++c) y[c] = 0.0f;
   for (int t = 0; t < taps; ++t) {
@@ -152,12 +157,18 @@ float WindowMean(const MatrixXfRow& img, int parity, int begin, int end) {
 }  // namespace
 
 PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& config) {
+  PreprocessedScan out;
+  Preprocess(scan, config, &out);
+  return out;
+}
+
+void Preprocess(const RadarScan& scan, const PreprocessConfig& config, PreprocessedScan* out_ptr) {
   CheckConfig(config);
   CheckScan(scan);
   const int rows = scan.num_azimuths();
   const int cols = scan.num_bins();
 
-  PreprocessedScan out;
+  PreprocessedScan& out = *out_ptr;
   out.stamp_us = scan.stamp_us;
   out.azimuth_times_us = scan.azimuth_times_us;
   out.azimuths_rad = scan.azimuths_rad;
@@ -177,13 +188,15 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
     out.bin_begin = 0;
     out.bin_end = cols;
     out.image = scan.power;
+    out.up.resize(0, 0);
+    out.down.resize(0, 0);
     for (int i = 0; i < rows; ++i) {
       float* r = out.image.row(i).data();
       ThresholdRow(r, 0, cols, config.std_factor, /*subtract_mean=*/true);
       BlurRow(r, 0, cols, blur, &scratch);
       NormalizeRowMax(r, 0, cols);
     }
-    return out;
+    return;
   }
 
   const int up_parity = UpChirpParity(scan);
@@ -229,7 +242,6 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
   for (int i = 0; i < rows; ++i) {
     out.image.row(i) = (i % 2 == up_parity) ? out.up.row(i) : out.down.row(i);
   }
-  return out;
 }
 
 }  // namespace threedro::core

@@ -71,6 +71,9 @@ struct PreprocessedScan {
 // power, or chirp bytes that do not alternate when chirp_mode is kDoppler (or kAuto on a chirp
 // scan); ConfigError on an invalid config.
 PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& config = {});
+// Same, reusing out's image buffers when their sizes match: allocating and first touching three
+// 11 MB images costs more than the processing itself, so a pipeline should recycle its scans.
+void Preprocess(const RadarScan& scan, const PreprocessConfig& config, PreprocessedScan* out);
 
 // Building blocks, exposed for tests and benchmarks. Each works on row `row` of `img` over bins
 // [begin, end).
