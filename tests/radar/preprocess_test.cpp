@@ -6,7 +6,9 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/io/radar_png.hpp"
 #include "radar/synthetic_scan.hpp"
+#include "test_support.hpp"
 
 namespace threedro::core {
 namespace {
@@ -199,6 +201,37 @@ TEST(Preprocess, RejectsBadInput) {
 
   RadarScan short_scan = ConstantScan(10, 50, true);  // 50 bins end before 4 m
   EXPECT_THROW(Preprocess(short_scan), DataError);
+}
+
+// The real Boreas-RT frame: row 0 is a down-chirp (byte 0), odd rows are up-chirps; both GP
+// images must be populated, normalised, and agree with each other at rest (the vehicle is
+// stationary, so both chirps see every target at the same range).
+TEST(Preprocess, RealBoreasRtFrame) {
+  const auto path =
+      threedro::testing::SharedData("boreas-rt-single-frame/radar/1733239501859565.png");
+  THREEDRO_REQUIRE_SHARED(path);
+  const RadarScan raw = ReadRadarPng(path.string());
+  const PreprocessedScan p = Preprocess(raw);
+  ASSERT_TRUE(p.has_doppler);
+  ASSERT_EQ(p.num_azimuths(), 400);
+  ASSERT_EQ(p.num_bins(), 6848);
+  EXPECT_EQ(p.doppler_sign[0], kDownChirpSign);
+  EXPECT_EQ(p.doppler_sign[1], kUpChirpSign);
+  EXPECT_NEAR(p.BinRange_m(p.bin_begin), 4.0, 0.05);
+  int rows_with_returns = 0;
+  double dot = 0.0, nu = 0.0, nd = 0.0;
+  for (int i = 2; i < 398; ++i) {
+    if (p.up.row(i).maxCoeff() > 0.5f && p.down.row(i).maxCoeff() > 0.5f) ++rows_with_returns;
+    EXPECT_LE(p.up.row(i).maxCoeff(), 1.0f);
+    dot += p.up.row(i).cast<double>().dot(p.down.row(i).cast<double>());
+    nu += p.up.row(i).cast<double>().squaredNorm();
+    nd += p.down.row(i).cast<double>().squaredNorm();
+    EXPECT_EQ(p.image.row(i), (i % 2 ? p.up.row(i) : p.down.row(i)));
+  }
+  // (a row's maximum can fall in the zeroed edge bins of the window, hence > 0.5, not == 1)
+  EXPECT_EQ(rows_with_returns, 396);
+  // Normalised correlation of the two chirp images at zero shift.
+  EXPECT_GT(dot / std::sqrt(nu * nd), 0.75);  // 0.84 here; 0.67 if misaligned by 10 bins
 }
 
 }  // namespace
