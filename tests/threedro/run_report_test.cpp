@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -17,8 +18,13 @@
 namespace threedro {
 namespace {
 
-TEST(RunReport, RanksVariantsAndComparesWithThePaper) {
-  const double a = 1.0 * M_PI / 180.0;
+struct SyntheticRun {
+  std::vector<core::GroundTruthPose> gt;
+  std::vector<core::VelocityRecord> estimate;
+  std::vector<core::ImuSample> gyro;
+};
+
+SyntheticRun MakeSyntheticRun(double a) {
   const Eigen::Matrix3d C_vehicle_radar = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal() *
                                           core::ExpSO3<double>(Eigen::Vector3d(0.0, a, 0.0));
   const core::Time_us t0 = 1'700'000'000'000'000;
@@ -41,12 +47,15 @@ TEST(RunReport, RanksVariantsAndComparesWithThePaper) {
     s.gyro_radps = C_vehicle_radar.transpose() * Eigen::Vector3d(0.0, 0.0, yaw_rate);
     gyro.push_back(s);
   }
+  SyntheticRun run;
+  run.estimate = estimate;
+  run.gyro = gyro;
   const auto gt_run = solvers::IntegrateVelocities(truth, gyro);
   // Ground truth rows: T_enu_k = T_enu_0 T_0_k with the radar z down at the start.
   const core::Matrix4d T_enu_0 =
       core::MakeSE3(core::ExpSO3<double>(Eigen::Vector3d(0, 0, 0.4)) * C_vehicle_radar,
                     Eigen::Vector3d(100.0, 200.0, 50.0));
-  std::vector<core::GroundTruthPose> gt;
+  std::vector<core::GroundTruthPose>& gt = run.gt;
   for (size_t k = 0; k < truth.size(); ++k) {
     const core::Matrix4d T = T_enu_0 * gt_run.T_0_k[k];
     core::GroundTruthPose row;
@@ -57,6 +66,15 @@ TEST(RunReport, RanksVariantsAndComparesWithThePaper) {
                             &row.roll_rad);
     gt.push_back(row);
   }
+  return run;
+}
+
+TEST(RunReport, RanksVariantsAndComparesWithThePaper) {
+  const double a = 1.0 * M_PI / 180.0;
+  const SyntheticRun run = MakeSyntheticRun(a);
+  const auto& gt = run.gt;
+  const auto& estimate = run.estimate;
+  const auto& gyro = run.gyro;
 
   testing::TempDir tmp;
   const std::string out = tmp.path().string(), seq = "boreas-2024-12-03-12-54";
@@ -99,6 +117,39 @@ TEST(RunReport, RanksVariantsAndComparesWithThePaper) {
   EXPECT_NE(md.find("| suburbs | 1.38 / 0.58 | - / - | 0.55 / 0.09 |"), std::string::npos) << md;
   EXPECT_NE(csv.find("se3,suburbs,3dro,paper,0.31,0.09"), std::string::npos) << csv;
   EXPECT_NE(csv.find("se3,suburbs,3dro_no_vz,ours,"), std::string::npos);
+}
+
+// The plotting script, headless, when python3 with matplotlib is available.
+TEST(RunReport, PlotScriptWritesPngs) {
+  std::string python;
+  for (const char* candidate : {"/usr/bin/python3", "python3"}) {
+    const std::string probe =
+        std::string(candidate) + " -c 'import matplotlib, numpy' > /dev/null 2>&1";
+    if (std::system(probe.c_str()) == 0) {
+      python = candidate;
+      break;
+    }
+  }
+  if (python.empty()) GTEST_SKIP() << "python3 with matplotlib not importable";
+  const SyntheticRun run = MakeSyntheticRun(1.0 * M_PI / 180.0);
+  testing::TempDir tmp;
+  const std::string out = tmp.path().string(), seq = "seq";
+  solvers::PoseIntegratorConfig config;
+  config.bias.estimate = false;
+  const auto res =
+      solvers::IntegratePoses(run.estimate, run.gyro, Eigen::Matrix3d::Identity(), config);
+  core::WriteOdometryTxt(out + "/odometry/" + seq + ".txt", res.poses);
+  core::WriteVelocityCsv(out + "/velocities/" + seq + ".csv", run.estimate);
+  core::WritePosesCsv(out + "/gt.csv", run.gt);
+  const std::string cmd = "MPLBACKEND=Agg " + python + " " + THREEDRO_SOURCE_DIR +
+                          "/scripts/plot_run.py --gt " + out + "/gt.csv --run " + out +
+                          " --sequence " + seq + " > " + out + "/log.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char* png : {"trajectory.png", "velocity.png", "segments.png"}) {
+    const auto path = tmp.path() / "plots" / png;
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    EXPECT_GT(std::filesystem::file_size(path), 10000u);
+  }
 }
 
 TEST(RunReport, RejectsMalformedMetrics) {
