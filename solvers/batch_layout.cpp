@@ -15,9 +15,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Folders batch writes itself; run's files never land there.
+// Folders only batch writes; run's files never land there.
 const std::set<std::string>& ReservedFolders() {
-  static const std::set<std::string> k = {"done",       "failed", "locks",   "logs",
+  static const std::set<std::string> k = {"done",       "failed", "locks",
                                           "provenance", "runs",   ".staging"};
   return k;
 }
@@ -122,12 +122,14 @@ void WriteFileAtomicBatch(const fs::path& path, const std::string& content) {
 
 std::string PlacementFor(const std::string& seq, const std::string& rel) {
   const fs::path p(rel);
-  auto it = p.begin();
-  const std::string first = it == p.end() ? "" : it->string();
+  const std::string first = p.begin() == p.end() ? "" : p.begin()->string();
   const std::string file = p.filename().string();
   const bool two_levels = std::distance(p.begin(), p.end()) == 2;
-  const bool named_after_seq = file == seq || file.rfind(seq + ".", 0) == 0;
-  if (two_levels && named_after_seq && !ReservedFolders().count(first)) return rel;
+  const bool named_after_seq =
+      file == seq || file.rfind(seq + ".", 0) == 0 || file.rfind(seq + "_", 0) == 0;
+  // logs/<seq>.log is batch's capture of the run's output; run's own logs sit beside it.
+  const bool reserved = ReservedFolders().count(first) > 0 || rel == "logs/" + seq + ".log";
+  if (two_levels && named_after_seq && !reserved) return rel;
   return (fs::path("runs") / seq / p).string();
 }
 

@@ -2,7 +2,7 @@
 // appear in it: staged outputs are renamed into place and a completion marker is written last,
 // so a sequence counts as finished only when the marker is valid and every file it lists is there.
 //
-//   OUTDIR/<subdir>/<seq>.*        run's per-sequence files (velocities/, odometry/, ...)
+//   OUTDIR/<subdir>/<seq>.*        run's per-sequence files (velocities/, odometry/, logs/, ...)
 //   OUTDIR/runs/<seq>/...          run's other files (e.g. its report.md)
 //   OUTDIR/provenance/<seq>.yaml   config record: version, config, run arguments
 //   OUTDIR/logs/<seq>.log          stdout + stderr of the run (latest attempt)
@@ -48,8 +48,9 @@ class BatchLayout {
 };
 
 // Where (relative to OUTDIR) a file that run wrote at `rel` inside its --out folder goes:
-// <subdir>/<seq>.* keeps its place (run names per-sequence files after the sequence); anything
-// else, and anything that would land in a folder batch itself manages, goes to runs/<seq>/<rel>.
+// <subdir>/<seq>.* and <subdir>/<seq>_* keep their place (run names per-sequence files after the
+// sequence); anything else, and anything that would land on a path batch itself manages
+// (done/, failed/, locks/, provenance/, runs/, logs/<seq>.log), goes to runs/<seq>/<rel>.
 std::string PlacementFor(const std::string& seq, const std::string& rel);
 
 struct PlacedFile {

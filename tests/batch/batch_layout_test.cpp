@@ -19,6 +19,7 @@ TEST(BatchLayout, PerSequenceFilesKeepTheirPlaceOthersGoUnderRuns) {
   EXPECT_EQ(PlacementFor(s, "odometry/summary.txt"), "runs/boreas-a/odometry/summary.txt");
   EXPECT_EQ(PlacementFor(s, "odometry/boreas-ab.txt"), "runs/boreas-a/odometry/boreas-ab.txt");
   // Folders batch manages itself are never written by run's files.
+  EXPECT_EQ(PlacementFor(s, "logs/boreas-a_dro.log"), "logs/boreas-a_dro.log");
   EXPECT_EQ(PlacementFor(s, "logs/boreas-a.log"), "runs/boreas-a/logs/boreas-a.log");
   EXPECT_EQ(PlacementFor(s, "done/boreas-a.json"), "runs/boreas-a/done/boreas-a.json");
   EXPECT_EQ(PlacementFor(s, "a/b/boreas-a.txt"), "runs/boreas-a/a/b/boreas-a.txt");
