@@ -1,0 +1,199 @@
+#include "factors/direct_factor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+#include "factors/losses.hpp"
+
+namespace threedro::factors {
+namespace {
+
+constexpr int kRows = 120;
+constexpr int kBins = 900;
+constexpr double kRes = 0.0596;
+
+// A smooth synthetic map (registration grid) and a sparse synthetic preprocessed scan.
+struct Fixture {
+  std::vector<float> grid;
+  core::MapView map;
+  core::PreprocessedScan scan;
+  std::vector<core::YawRateSample> gyro;
+  core::ScanMotion motion;
+
+  Fixture() {
+    const int n = 1400;
+    grid.resize(static_cast<size_t>(n) * n);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        grid[static_cast<size_t>(r) * n + c] =
+            static_cast<float>(0.5 + 0.25 * std::sin(0.37 * r) * std::cos(0.23 * c) +
+                               0.2 * std::sin(0.05 * (r + 2 * c)));
+    map.data = grid.data();
+    map.rows = map.cols = map.stride = n;
+    map.origin_x_m = -70.0;
+    map.origin_y_m = -68.0;
+    map.resolution_m = 0.1;
+    map.scale = 1.3f;
+
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    scan.resolution_m = kRes;
+    scan.range_offset_m = -0.31;
+    scan.beta_s = 0.05;
+    scan.has_doppler = true;
+    scan.image = core::MatrixXfRow::Zero(kRows, kBins);
+    for (int i = 0; i < kRows; ++i) {
+      scan.azimuth_times_us.push_back(1'000'000 + i * 2083);
+      scan.azimuths_rad.push_back(2.0 * M_PI * i / kRows);
+      scan.doppler_sign.push_back(i % 2 ? 1 : -1);
+      for (int j = 0; j < kBins; ++j)
+        if (U(rng) < 0.03) scan.image(i, j) = static_cast<float>(U(rng));
+    }
+    scan.stamp_us = scan.azimuth_times_us.front();
+    for (int k = 0; k < 80; ++k)
+      gyro.push_back({900'000 + k * 5000, 0.2 + 0.1 * std::sin(k * 0.3)});
+    motion = core::GyroScanMotion(gyro, scan.azimuth_times_us.front(), scan.azimuth_times_us);
+  }
+};
+
+const core::Pose2 kTwo{0.4, Eigen::Vector2d(1.5, -2.0)};
+
+// Plain, independent evaluation of DRO's objective: positions from scratch, bilinear by hand.
+double PlainCubic(const Fixture& f, const double* x, bool gyro) {
+  double score = 0.0;
+  for (int i = 0; i < kRows; ++i) {
+    const double a = f.scan.azimuths_rad[i];
+    const double dt = core::UsToS(f.scan.azimuth_times_us[i] - f.scan.azimuth_times_us[0]);
+    double yaw;
+    Eigen::Vector2d p0;
+    if (gyro) {
+      yaw = f.motion.yaw_rad[i];
+      p0 = f.motion.A[i] * Eigen::Vector2d(x[0], x[1]);
+    } else {
+      // Exact arc: integrate R(w s) v numerically fine.
+      yaw = x[2] * dt;
+      p0.setZero();
+      const int n = 2000;
+      for (int k = 0; k < n; ++k) {
+        const double s = (k + 0.5) * dt / n;
+        p0 += core::Rot2(x[2] * s) * Eigen::Vector2d(x[0], x[1]) * (dt / n);
+      }
+    }
+    // Measured = true + sign * beta * rdot, rdot = -(u . v).
+    const double rdot = -(std::cos(a) * x[0] + std::sin(a) * x[1]);
+    const double shift = f.scan.doppler_sign[i] * f.scan.beta_s * rdot;
+    for (int j = 0; j < kBins; ++j) {
+      const double psi = f.scan.image(i, j);
+      const double r = j * kRes - 0.31;
+      if (psi <= 0 || r < 4.0 || r > 70.0) continue;
+      const double rt = r - shift;
+      const Eigen::Vector2d ps(rt * std::cos(a), rt * std::sin(a));
+      const Eigen::Vector2d pw = kTwo * (core::Rot2(yaw) * ps + p0);
+      const double gr = (pw.x() - f.map.origin_x_m) / f.map.resolution_m;
+      const double gc = (pw.y() - f.map.origin_y_m) / f.map.resolution_m;
+      const int r0 = static_cast<int>(std::floor(gr)), c0 = static_cast<int>(std::floor(gc));
+      double m = 0.0;
+      if (r0 >= 0 && c0 >= 0 && r0 + 1 < f.map.rows && c0 + 1 < f.map.cols) {
+        const double fr = gr - r0, fc = gc - c0;
+        auto G = [&](int rr, int cc) { return double(f.grid[size_t(rr) * f.map.stride + cc]); };
+        m = (1 - fr) * ((1 - fc) * G(r0, c0) + fc * G(r0, c0 + 1)) +
+            fr * ((1 - fc) * G(r0 + 1, c0) + fc * G(r0 + 1, c0 + 1));
+      }
+      m *= f.map.scale;
+      score += std::pow(psi * m, 3);
+    }
+  }
+  return score;
+}
+
+TEST(DirectFactor, DroCubicEqualsPlainLoopGyro) {
+  Fixture f;
+  const DirectPixels px = MakeDirectPixels(f.scan, {}, &f.motion, f.scan.stamp_us, kTwo);
+  ASSERT_GT(px.num_pixels(), 1000);
+  const double x[2] = {11.3, -0.6};
+  const double ours = DirectScore<DroCubicLoss>(&px, f.map, DroCubicLoss())(x);
+  const double plain = PlainCubic(f, x, true);
+  EXPECT_NEAR(ours, plain, 1e-9 * std::abs(plain));
+}
+
+TEST(DirectFactor, DroCubicEqualsPlainLoopConstantYawRate) {
+  Fixture f;
+  const DirectPixels px = MakeDirectPixels(f.scan, {}, nullptr, f.scan.stamp_us, kTwo);
+  const double x[3] = {9.0, 0.8, 0.35};
+  const double ours = DirectScore<DroCubicLoss>(&px, f.map, DroCubicLoss())(x);
+  const double plain = PlainCubic(f, x, false);
+  // The plain loop integrates the arc numerically (midpoint, 2000 steps).
+  EXPECT_NEAR(ours, plain, 1e-7 * std::abs(plain));
+}
+
+// Autodiff gradient of every registered objective vs central differences, both motion models,
+// with and without the bootstrap gap and the lateral Doppler bias.
+TEST(DirectFactor, AutodiffGradientMatchesNumeric) {
+  Fixture f;
+  for (bool gyro : {true, false}) {
+    for (bool gap : {false, true}) {
+      DirectPixels px =
+          MakeDirectPixels(f.scan, {}, gyro ? &f.motion : nullptr, f.scan.stamp_us, kTwo);
+      px.gap_enabled = gap;
+      px.gap_dt_s = 0.25;
+      px.gap_yaw_rad = 0.05;
+      px.gap_A << 0.25, -0.01, 0.01, 0.25;
+      for (const std::string& name : LossNames()) {
+        ObjectiveInputs in;
+        in.pixels = &px;
+        in.map = f.map;
+        in.num_parameters = gyro ? 2 : 3;
+        in.vy_bias_mps = 0.11;
+        const auto fn = MakeObjective(name, in);
+        const double x[3] = {7.7, 0.4, 0.21};
+        double cost, grad[3];
+        ASSERT_TRUE(fn->Evaluate(x, &cost, grad));
+        for (int k = 0; k < in.num_parameters; ++k) {
+          // Small step: the bilinear map has kinks at cell edges, and the yaw rate moves far
+          // pixels ~70x faster than the velocity does.
+          const double h = 1e-8;
+          double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, cp, cm;
+          xp[k] += h;
+          xm[k] -= h;
+          fn->Evaluate(xp, &cp, nullptr);
+          fn->Evaluate(xm, &cm, nullptr);
+          const double num = (cp - cm) / (2 * h);
+          EXPECT_NEAR(grad[k], num, 1e-3 * std::max(1.0, std::abs(num)))
+              << name << " gyro " << gyro << " gap " << gap << " k " << k;
+        }
+      }
+    }
+  }
+}
+
+TEST(DirectFactor, PositionsAndWeights) {
+  Fixture f;
+  const DirectPixels px = MakeDirectPixels(f.scan, {}, &f.motion, f.scan.stamp_us, kTwo);
+  const double x[2] = {5.0, 0.0};
+  const auto pos = DirectPixelPositions(px, x);
+  ASSERT_EQ(static_cast<int>(pos.size()), px.num_pixels());
+  // Range limits hold (relative to the sensor path, which moves < 2 m in this scan).
+  for (const auto& p : pos) {
+    const double r = (kTwo.Inverse() * p).norm();
+    EXPECT_GT(r, 4.0 - 2.0);
+    EXPECT_LT(r, 70.0 + 2.0);
+  }
+  const auto w = OutlierWeights(px, f.map, x);
+  for (double wi : w) {
+    EXPECT_GE(wi, 0.0);
+    EXPECT_LE(wi, 1.0);
+  }
+}
+
+TEST(DirectFactor, UnknownLossAndBadInputsThrow) {
+  EXPECT_THROW(MakeObjective("no_such_loss", {}), core::ConfigError);
+  Fixture f;
+  f.scan.doppler_sign.pop_back();
+  EXPECT_THROW(MakeDirectPixels(f.scan, {}, nullptr, 0, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace threedro::factors
