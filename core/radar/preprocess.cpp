@@ -11,14 +11,31 @@ namespace threedro::core {
 void ThresholdRow(float* row, int begin, int end, double std_factor, bool subtract_mean) {
   const int n = end - begin;
   if (n <= 0) return;
-  double sum = 0.0;
-  for (int c = begin; c < end; ++c) sum += row[c];
-  const double mean = sum / n;
-  double ss = 0.0;
-  for (int c = begin; c < end; ++c) ss += (row[c] - mean) * (row[c] - mean);
-  const double std = n > 1 ? std::sqrt(ss / (n - 1)) : 0.0;
-  const float threshold = static_cast<float>((subtract_mean ? mean : 0.0) + std_factor * std);
-  for (int c = begin; c < end; ++c) row[c] = std::max(row[c] - threshold, 0.0f);
+  // Independent partial sums (the serial dependency chain of one accumulator is the bottleneck);
+  // sum of squares about a provisional mean keeps the one-pass variance accurate.
+  const float* x = row + begin;
+  const double shift = x[0];
+  double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
+  int c = 0;
+  for (; c + 4 <= n; c += 4) {
+    for (int k = 0; k < 4; ++k) {
+      const double d = x[c + k] - shift;
+      s[k] += d;
+      q[k] += d * d;
+    }
+  }
+  for (; c < n; ++c) {
+    const double d = x[c] - shift;
+    s[0] += d;
+    q[0] += d * d;
+  }
+  const double sum = s[0] + s[1] + s[2] + s[3];
+  const double sq = q[0] + q[1] + q[2] + q[3];
+  const double mean = shift + sum / n;
+  const double var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
+  const float threshold =
+      static_cast<float>((subtract_mean ? mean : 0.0) + std_factor * std::sqrt(var));
+  for (int k = begin; k < end; ++k) row[k] = std::max(row[k] - threshold, 0.0f);
 }
 
 std::vector<float> GaussianKernel(int taps, double sigma) {
