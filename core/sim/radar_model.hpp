@@ -34,13 +34,13 @@ struct RadarModelConfig {
   DopplerConstants doppler;
   // Antenna (one-way power patterns): Gaussian main lobes, sidelobes decaying as 1/angle^2.
   double beam_azimuth_fwhm_deg = 1.8;
-  double azimuth_sidelobe_db = -25.0;     // level of the first sidelobes
+  double azimuth_sidelobe_db = -20.0;     // level of the first sidelobes
   double azimuth_pattern_span_deg = 8.0;  // beyond this the pattern is taken as zero
   double beam_elevation_fwhm_deg = 1.8;
   double elevation_skirt_db = -12.0;     // below the beam (cosec^2-like skirt towards the road)
   double elevation_sidelobe_db = -25.0;  // above the beam
   // Signal chain. Powers are in units of the mean receiver noise power at far range.
-  double radar_constant = 2e11;       // P = K sigma G^2 / r^4 (r in m, sigma in m^2)
+  double radar_constant = 5e12;       // P = K sigma G^2 / r^4 (r in m, sigma in m^2)
   double phase_noise_range_m = 25.0;  // noise floor rises as 1 + (this / r)^2 towards near range
   double leakage_db = 22.0;           // transmitter leakage at r = 0 above the noise floor
   double leakage_range_m = 0.6;       // its e-folding range

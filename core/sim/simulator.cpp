@@ -58,6 +58,7 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
   // Vehicle poses (T_enu_vehicle) in file time, then shifted onto the radar's era.
   std::vector<Time_us> t_us;
   std::vector<Matrix4d> T_enu_vehicle;
+  std::vector<Eigen::Vector3d> road_points;  // road surface along the path, in driving order
   double knot_dt = config.knot_dt_s;
   if (real) {
     const std::vector<GroundTruthPose> gt = ReadPosesCsv(config.trajectory_csv);
@@ -69,6 +70,9 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
                            : gt.back().t_us;
     // Keep 2 s beyond each end for the spline support and the IMU margin.
     for (const GroundTruthPose& g : gt) {
+      // The road extends 30 s beyond the simulated span, so the world ahead is there too.
+      if (g.t_us >= t0 - 30000000 && g.t_us <= t1 + 30000000)
+        road_points.push_back(g.p_enu_m - Eigen::Vector3d(0, 0, config.ground_below_radar_m));
       if (g.t_us < t0 - 2000000 || g.t_us > t1 + 2000000) continue;
       t_us.push_back(g.t_us);
       T_enu_vehicle.push_back(g.T_enu_sensor() * T_radar_vehicle);
@@ -88,6 +92,7 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
     const double end_s =
         config.duration_s > 0 ? std::min(total, config.start_s + config.duration_s + 4.0) : total;
     if (config.start_s >= total - 2.0) throw ConfigError("--start-s is beyond the route's end");
+    for (const Matrix4d& T : vs.T_enu_vehicle) road_points.push_back(T.topRightCorner<3, 1>());
     for (size_t i = 0; i < vs.t_us.size(); ++i) {
       const double ts = UsToS(vs.t_us[i] - (epoch - 2000000));
       if (ts > end_s) break;
@@ -100,13 +105,8 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
   // The simulated radar frame: the (tilted) mount on the vehicle.
   const Matrix4d T_vehicle_radar = rig.T_vehicle_radar();
   std::vector<Matrix4d> T_enu_radar(T_enu_vehicle.size());
-  std::vector<Eigen::Vector3d> ground;
-  for (size_t i = 0; i < T_enu_vehicle.size(); ++i) {
+  for (size_t i = 0; i < T_enu_vehicle.size(); ++i)
     T_enu_radar[i] = T_enu_vehicle[i] * T_vehicle_radar;
-    Eigen::Vector3d g = T_enu_vehicle[i].topRightCorner<3, 1>();
-    if (real) g.z() = T_enu_radar[i](2, 3) - config.ground_below_radar_m;
-    ground.push_back(g);
-  }
   sim.trajectory = Trajectory::FromSamples(t_us, T_enu_radar, knot_dt);
 
   // Scan times: whole sweeps inside the trajectory, 1 s of margin either side for the IMU.
@@ -123,13 +123,9 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
   sim.imu_begin_us = sim.scan_times_us.front() - 1000000;
   sim.imu_end_us = sim.scan_times_us.back() + sweep_us + 500000;
 
-  // Road and world along the part of the path that is used.
-  std::vector<Eigen::Vector3d> used;
-  for (size_t i = 0; i < t_us.size(); ++i)
-    if (t_us[i] >= sim.imu_begin_us - 2000000 && t_us[i] <= sim.imu_end_us + 2000000)
-      used.push_back(ground[i]);
+  // Road and world along the path.
   const double reach = sim.radar.max_range_m + 30.0;
-  sim.road = std::make_unique<RoadCorridor>(used, reach);
+  sim.road = std::make_unique<RoadCorridor>(road_points, reach);
   WorldConfig wc;
   wc.preset = ParseScenePreset(config.scene);
   wc.seed = config.seed;

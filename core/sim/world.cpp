@@ -269,14 +269,14 @@ void World::GenerateTile(std::int64_t ix, std::int64_t iy, std::vector<Scatterer
           e.Box(xy, aligned(n), e.U(15, 35), e.U(10, 20), e.U(10, 40), 0.3f, 20.f);
         });
       } else {
-        scatter(10, {14, 40}, [&](const Eigen::Vector2d& xy, const RoadCorridor::Nearest& n) {
+        scatter(25, {14, 40}, [&](const Eigen::Vector2d& xy, const RoadCorridor::Nearest& n) {
           e.Box(xy, aligned(n), e.U(8, 14), e.U(7, 11), e.U(5, 8), 0.15f, 10.f);
         });
         scatter(6, {9, 11}, [&](const Eigen::Vector2d& xy, const RoadCorridor::Nearest& n) {
           const Eigen::Vector2d h = n.direction * (0.5 * e.U(6, 20));
           e.Wall(xy - h, xy + h, 0.0, 1.5, 0.08f, 0.4f);
         });
-        scatter(40, {7, 60}, [&](const Eigen::Vector2d& xy, const RoadCorridor::Nearest&) {
+        scatter(80, {7, 60}, [&](const Eigen::Vector2d& xy, const RoadCorridor::Nearest&) {
           e.Tree(xy, e.U(1.5, 3.0), e.U(1.5, 4.0), 40);
         });
       }
