@@ -1,0 +1,32 @@
+// Mode dro-d through the pipeline on the real Boreas-RT frame (the car is stationary).
+#include <gtest/gtest.h>
+
+#include "core/io/radar_png.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/dro_pipeline.hpp"
+#include "test_support.hpp"
+
+namespace threedro {
+namespace {
+
+TEST(BoreasRtDroD, StationaryFrameGivesNearZeroVelocity) {
+  const auto png = testing::SharedData("boreas-rt-single-frame/radar/1733239501859565.png");
+  THREEDRO_REQUIRE_SHARED(png);
+  solvers::DroConfig c =
+      solvers::LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/boreas_rt.yaml");
+  c.mode = solvers::DroMode::kDroD;
+  solvers::DroPipeline dro(c, Eigen::Matrix3d::Identity(), false);
+  std::vector<solvers::ScanResult> res;
+  dro.SetCallback([&](const solvers::ScanResult& r) { res.push_back(r); });
+  dro.Process(core::ReadRadarPng(png.string()), {});
+  dro.Finish();
+  ASSERT_EQ(res.size(), 1u);
+  std::printf("dro-d on the real stationary frame: v = (%.4f, %.4f) m/s, %d Doppler pixels\n",
+              res[0].v_mps.x(), res[0].v_mps.y(), res[0].num_doppler_pixels);
+  EXPECT_LT(res[0].v_mps.norm(), 0.2);
+  EXPECT_GT(res[0].num_doppler_pixels, 0);
+  EXPECT_EQ(res[0].stamp_us, 1733239501859565);
+}
+
+}  // namespace
+}  // namespace threedro

@@ -1,0 +1,99 @@
+#include "solvers/dro_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/error.hpp"
+#include "test_support.hpp"
+
+namespace threedro::solvers {
+namespace {
+
+std::string Write(const testing::TempDir& d, const std::string& name, const std::string& text) {
+  const auto p = d.path() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(DroConfig, ReferenceKeysLoad) {
+  testing::TempDir d;
+  // The reference's config_dro_gd.yaml layout (no `mode` key: derived from the switches).
+  const std::string p = Write(d, "gd.yaml", R"(
+estimation:
+  doppler_cost: true
+  direct_cost: true
+  use_gyro: true
+  gyro_bias_estimation: true
+  max_acceleration: 8.0
+  vy_bias_prior: 0.11
+gp:
+  lengthscale_az: 2.0
+  lengthscale_range: 4.0
+  sz: 0.6
+radar:
+  ft: 76.04E9
+  meas_freq: 1600.0
+  del_f: 893.0E6
+  beta_corr_fact: 0.944
+imu:
+  min_time_bias_init: 3.0
+doppler:
+  min_range: 4.0
+  max_range: 200.0
+direct:
+  min_range: 5.0
+  max_range: 60.0
+  max_local_map_range: 120.0
+  local_map_res: 0.2
+  local_map_update_alpha: 0.2
+)");
+  const DroConfig c = LoadDroConfig(p);
+  EXPECT_EQ(c.mode, DroMode::kDroGD);
+  EXPECT_DOUBLE_EQ(c.max_acceleration_mps2, 8.0);
+  EXPECT_DOUBLE_EQ(c.vy_bias_prior_mps, 0.11);
+  EXPECT_DOUBLE_EQ(c.direct.min_range_m, 5.0);
+  EXPECT_DOUBLE_EQ(c.direct.max_range_m, 60.0);
+  EXPECT_DOUBLE_EQ(c.local_map.max_range_m, 120.0);
+  EXPECT_DOUBLE_EQ(c.local_map.resolution_m, 0.2);
+  EXPECT_DOUBLE_EQ(c.local_map.alpha, 0.2);
+  EXPECT_DOUBLE_EQ(c.preprocess.doppler.c_corr, 0.944);
+  EXPECT_DOUBLE_EQ(c.preprocess.max_range_m, 200.0);
+}
+
+TEST(DroConfig, ModesFromReferenceSwitches) {
+  testing::TempDir d;
+  EXPECT_EQ(
+      LoadDroConfig(Write(d, "a.yaml", "estimation:\n  motion_model: const_vel_const_w\n")).mode,
+      DroMode::kDro);
+  EXPECT_EQ(LoadDroConfig(Write(d, "b.yaml",
+                                "estimation:\n  doppler_cost: true\n  direct_cost: "
+                                "false\n"))
+                .mode,
+            DroMode::kDroD);
+  EXPECT_EQ(LoadDroConfig(Write(d, "c.yaml", "estimation:\n  mode: dro-g\n")).mode, DroMode::kDroG);
+  EXPECT_EQ(ParseDroMode("dro-gd"), DroMode::kDroGD);
+  EXPECT_THROW(ParseDroMode("icp"), core::ConfigError);
+}
+
+TEST(DroConfig, BadValuesNameTheKey) {
+  testing::TempDir d;
+  try {
+    LoadDroConfig(Write(d, "bad.yaml", "direct:\n  max_range: far\n"));
+    FAIL() << "expected ConfigError";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_range"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadDroConfig((d.path() / "missing.yaml").string()), core::ConfigError);
+}
+
+TEST(DroConfig, ShippedConfigsLoad) {
+  for (const char* f : {"dro_default.yaml", "boreas_rt.yaml", "oxford.yaml"}) {
+    EXPECT_NO_THROW(LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/" + f)) << f;
+  }
+  EXPECT_EQ(LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/boreas_rt.yaml").mode,
+            DroMode::kDroGD);
+}
+
+}  // namespace
+}  // namespace threedro::solvers

@@ -1,0 +1,56 @@
+#include "solvers/velocity_solver.hpp"
+
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+
+namespace threedro::solvers {
+namespace {
+
+// -score of a smooth single-peaked score with its maximum at (9, -0.5).
+struct Bowl {
+  template <typename T>
+  bool operator()(const T* x, T* cost) const {
+    const T dx = x[0] - 9.0, dy = x[1] + 0.5;
+    cost[0] = -exp(-(dx * dx + 4.0 * dy * dy) / 50.0);
+    return true;
+  }
+};
+
+std::unique_ptr<ceres::FirstOrderFunction> MakeBowl() {
+  return std::make_unique<ceres::AutoDiffFirstOrderFunction<Bowl, 2>>(new Bowl);
+}
+
+TEST(VelocitySolver, LbfgsFindsThePeak) {
+  double x[2] = {0.0, 0.0};
+  VelocitySolverConfig c;
+  const SolveReport r = SolveVelocity(MakeBowl(), x, c);
+  EXPECT_TRUE(r.converged) << r.termination;
+  EXPECT_NEAR(x[0], 9.0, 1e-3);
+  EXPECT_NEAR(x[1], -0.5, 1e-3);
+  EXPECT_LT(r.final_cost, r.initial_cost);
+  EXPECT_GT(r.iterations, 0);
+}
+
+TEST(VelocitySolver, ReferenceGradientAscentFindsThePeak) {
+  double x[2] = {8.0, 0.0};
+  VelocitySolverConfig c;
+  c.method = "gradient_ascent";
+  c.function_tolerance = 1e-12;
+  const SolveReport r = SolveVelocity(MakeBowl(), x, c);
+  EXPECT_TRUE(r.converged) << r.termination;
+  EXPECT_NEAR(x[0], 9.0, 1e-3);
+  EXPECT_NEAR(x[1], -0.5, 1e-3);
+  EXPECT_LE(r.iterations, c.max_iterations);
+}
+
+TEST(VelocitySolver, UnknownMethodThrows) {
+  double x[2] = {0.0, 0.0};
+  VelocitySolverConfig c;
+  c.method = "newton";
+  EXPECT_THROW(SolveVelocity(MakeBowl(), x, c), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace threedro::solvers
