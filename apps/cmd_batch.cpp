@@ -26,7 +26,8 @@ DEFINE_string(emit, "",
               "parallel | slurm: write the per-sequence jobs into --out instead of running them "
               "(batch)");
 DEFINE_bool(batch_report, true,
-            "run `threedro report --runs OUT` at the end when this binary has it (batch)");
+            "run `threedro report` over the finished runs at the end, when this binary has it "
+            "(batch)");
 DEFINE_string(batch_run_args, "", "extra flags for every `threedro run`, space-separated (batch)");
 
 namespace threedro::apps {
@@ -140,12 +141,12 @@ int RunBatchCommand() {
       std::cerr << "batch: wrote " << path << " (" << spec.sequences.size()
                 << " jobs); run with\n  parallel --jobs " << jobs << " < " << path
                 << "\n  parallel --sshloginfile HOSTS --jobs " << jobs << " < " << path
-                << "\nthen: " << self << " report --runs " << out << "\n";
+                << "\nthen the same batch command with --only_missing writes the report\n";
     } else {
       const std::string path = solvers::WriteSlurmArrayScript(spec);
       std::cerr << "batch: wrote " << path << " (array of " << spec.sequences.size()
                 << " tasks, list " << out << "/batch_sequences.txt); submit with\n  sbatch " << path
-                << "\nthen: " << self << " report --runs " << out << "\n";
+                << "\nthen the same batch command with --only_missing writes the report\n";
     }
     return 0;
   }
@@ -165,7 +166,7 @@ int RunBatchCommand() {
   options.version = ProjectVersion();
   options.progress = FLAGS_progress;
   if (FLAGS_batch_report && HasCommand("report")) {
-    options.report_command = {self, "report", "--runs=" + out};
+    options.report_command = {self, "report", "--out=" + out};
   }
   std::cerr << "batch: " << found.sequences.size() << " sequence(s) under " << root << ", " << jobs
             << " at a time, " << threads << " thread(s) each, into " << out << "\n";

@@ -58,9 +58,10 @@ std::string SlurmArrayScriptText(const EmitSpec& spec, const std::string& list_p
     << "# threedro batch as a Slurm job array: task i runs the sequence on line i+1 of\n"
     << "# " << list_path << ". Submit with `sbatch " << ShellQuote(spec.out_dir + "/batch.slurm")
     << "`;\n"
-    << "# then, once all tasks ended, run `threedro report --runs " << ShellQuote(spec.out_dir)
-    << "`\n"
-    << "# (or: sbatch --dependency=afterany:<jobid> --wrap \"threedro report --runs ...\").\n"
+    << "# then, once all tasks ended, the same batch command without --sequences / --jobs and\n"
+    << "# with --only_missing runs nothing finished and writes the report\n"
+    << "# (e.g. sbatch --dependency=afterany:<jobid> --wrap \"threedro batch ... "
+       "--only_missing\").\n"
     << "#SBATCH --job-name=threedro-batch\n"
     << "#SBATCH --array=0-" << (n > 0 ? n - 1 : 0) << "\n"
     << "#SBATCH --cpus-per-task=" << spec.cpus_per_task << "\n"

@@ -568,17 +568,25 @@ BatchResult RunBatch(const BatchOptions& options, const std::vector<BatchSequenc
 
   // The per-route report over everything finished in OUTDIR, also results of earlier batches.
   if (!result.stop_signal && !options.report_command.empty()) {
-    bool any_done = false;
+    std::vector<std::string> seqs;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(layout.out() / "done", ec)) {
-      if (e.path().extension() == ".json") any_done = true;
+      if (e.path().extension() == ".json") seqs.push_back(e.path().stem().string());
     }
-    if (any_done) {
+    std::sort(seqs.begin(), seqs.end());
+    std::string runs;
+    for (const auto& s : seqs) {
+      const fs::path dir = layout.out() / "runs" / s;
+      if (!IsFinished(layout, s) || !fs::is_regular_file(dir / "metrics.csv", ec)) continue;
+      runs += (runs.empty() ? "" : ",") + dir.string();
+    }
+    if (!runs.empty()) {
+      std::vector<std::string> argv = options.report_command;
+      argv.push_back("--runs=" + runs);
       const fs::path log = layout.out() / "logs" / "report.log";
-      const std::string cmd = ShellJoin(options.report_command);
-      err << "batch: report: " << cmd << "\n";
+      err << "batch: report: " << ShellJoin(argv) << "\n";
       const int fd = OpenLog(log, "");
-      const pid_t pid = Spawn(options.report_command, fd, -1);
+      const pid_t pid = Spawn(argv, fd, -1);
       ::close(fd);
       const int status = WaitBlocking(pid);
       result.report_ran = true;
@@ -591,7 +599,8 @@ BatchResult RunBatch(const BatchOptions& options, const std::vector<BatchSequenc
             << "\n";
       }
     } else {
-      err << "batch: nothing finished in " << layout.out().string() << "; no report\n";
+      err << "batch: no finished sequence in " << layout.out().string()
+          << " has a metrics.csv; no report\n";
     }
   }
   return result;

@@ -22,8 +22,11 @@ struct BatchOptions {
   bool only_missing = false;          // skip sequences already finished in out_dir
   std::string config_path;            // absolute, recorded in the config record ("" = defaults)
   std::string version;                // project version, recorded beside every result
-  // argv of the report step, run once at the end when non-empty and anything is finished; its
-  // stdout + stderr go to logs/report.log and are echoed to `out`.
+  // argv prefix of the report step (e.g. {"/usr/bin/threedro", "report", "--out=OUTDIR"}), run
+  // once at the end when non-empty, with --runs=<the runs/<seq> folders of every finished
+  // sequence in out_dir that holds a metrics.csv> appended (comma-separated, as `threedro report`
+  // takes them), earlier batches' results included. Its stdout + stderr go to logs/report.log
+  // and are echoed to `out`.
   std::vector<std::string> report_command;
   std::ostream* out = nullptr;  // summary and report (nullptr: std::cout)
   std::ostream* err = nullptr;  // commands, notes, progress, failures (nullptr: std::cerr)

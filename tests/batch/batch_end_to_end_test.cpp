@@ -101,7 +101,17 @@ TEST(BatchEndToEnd, SimulatedSequencesWithACorruptScan) {
   EXPECT_EQ(resumed.size(), uninterrupted.size());
   for (const auto& [path, text] : uninterrupted) {
     ASSERT_TRUE(resumed.count(path)) << path;
+    // run's report.md carries its timing, like the logs.
+    if (path.rfind("runs/", 0) == 0 && fs::path(path).filename() == "report.md") continue;
     EXPECT_TRUE(resumed.at(path) == text) << path << " differs between resumed and uninterrupted";
+  }
+
+  // With a run that writes metrics.csv and a binary with `report`, the report step aggregates.
+  if (BinaryHas("report") && fs::exists(out / "runs" / a / "metrics.csv")) {
+    const std::string with_report = bin + " batch --dataset='" + root.string() + "' --out='" +
+                                    out.string() + "' --only_missing";
+    EXPECT_EQ(Shell(with_report, err), 0) << ReadText(err);
+    EXPECT_TRUE(fs::exists(out / "comparison.md")) << ReadText(err);
   }
 }
 

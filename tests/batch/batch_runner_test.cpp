@@ -283,22 +283,34 @@ TEST_F(BatchTest, SigtermStopsCleanlyWithNothingMarkedFinished) {
   EXPECT_EQ(StagedFiles(out), 0);
 }
 
-TEST_F(BatchTest, ReportStepRunsOverTheFolderAndItsFailureCounts) {
+TEST_F(BatchTest, ReportStepRunsOverEveryFinishedRunAndItsFailureCounts) {
   MakeSequence(root_, "boreas-a", 2);
+  WriteText(MakeSequence(root_, "boreas-b", 2) / "FAIL", "");
+  MakeSequence(root_, "boreas-c", 2);
   const fs::path out = tmp_.path() / "out";
   auto options = Options(out);
-  options.report_command = {"/bin/sh", "-c", "ls \"$0/done\"; echo routes table", out.string()};
-  const auto r = solvers::RunBatch(options, Discover());
+  // A stand-in report: prints its arguments and the metrics it was pointed at.
+  options.report_command = {
+      "/bin/sh", "-c",
+      "echo \"$@\"; for d in $(echo \"${1#--runs=}\" | tr , ' '); do tail -n1 \"$d/metrics.csv\"; "
+      "done",
+      "report"};
+  // c finished in an earlier batch: it is reported too.
+  solvers::RunBatch(options, Discover("boreas-c"));
+  out_log_.str("");
+  const auto r = solvers::RunBatch(options, Discover("boreas-a,boreas-b"));
   EXPECT_TRUE(r.report_ran);
   EXPECT_FALSE(r.report_failed);
-  EXPECT_EQ(r.ExitStatus(), 0);
-  EXPECT_NE(out_log_.str().find("boreas-a.json\nroutes table"), std::string::npos)
-      << out_log_.str();
+  EXPECT_EQ(r.ExitStatus(), 1) << "b failed";
+  const std::string want = "--runs=" + (out / "runs" / "boreas-a").string() + "," +
+                           (out / "runs" / "boreas-c").string() +
+                           "\nboreas-a,r,dro,se2,1,1,1\nboreas-c,r,dro,se2,1,1,1\n";
+  EXPECT_EQ(out_log_.str(), want);
   EXPECT_TRUE(fs::exists(out / "logs" / "report.log"));
 
   options.report_command = {"/bin/sh", "-c", "exit 3"};
   options.only_missing = true;
-  const auto r2 = solvers::RunBatch(options, Discover());
+  const auto r2 = solvers::RunBatch(options, Discover("boreas-a"));
   EXPECT_TRUE(r2.report_failed);
   EXPECT_EQ(r2.ExitStatus(), 1);
 }

@@ -40,5 +40,6 @@ if [ -e "$seq_dir/SLEEP" ]; then
 fi
 cp "$out/odometry_se2/$name.txt" "$out/odometry/$name.txt"
 cp "$out/odometry_se2/$name.txt" "$out/odometry_no_vz/$name.txt"
+printf 'sequence,route,variant,mode,t_err_percent,r_err_deg_per_100m,num_segments\n%s,r,dro,se2,1,1,1\n' "$name" >"$out/metrics.csv"
 printf '# run report: %s\n\nscans: %s\n' "$name" "$(ls "$seq_dir/radar" | wc -l)" >"$out/report.md"
 echo "fake run: $name done"
