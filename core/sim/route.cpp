@@ -11,17 +11,20 @@ namespace threedro::core::sim {
 std::vector<std::string> RouteNames() { return {"loop", "hills", "straight", "circle"}; }
 
 std::vector<RouteSegment> MakeRoute(const std::string& name) {
-  // {duration_s, speed_mps, curvature_1pm, grade}
+  // {duration_s, speed_mps, curvature_1pm, grade}. Grade is a function of time, so around a
+  // reversal it is held constant until the vehicle has driven forward past the reversed stretch:
+  // the road under a retraced path keeps one altitude.
   if (name == "loop") {
-    return {{6, 0, 0, 0},       {14, 10, 0, 0},     {6, 10, 0.04, 0},     {12, 12, 0, 0.05},
-            {10, 12, 0, -0.04}, {6, 9, -0.035, 0},  {8, 14, 0, 0},        {7, 0, 0, 0},
-            {9, -2.5, 0, 0},    {6, 0, 0, 0},       {10, 11, 0.02, 0.03}, {12, 16, 0, 0},
-            {7, 10, 0.05, 0},   {10, 13, 0, -0.03}, {8, 0, 0, 0}};
+    return {{6, 0, 0, 0},       {14, 10, 0, 0},    {6, 10, 0.04, 0},   {12, 12, 0, 0.05},
+            {10, 12, 0, -0.04}, {6, 9, -0.035, 0}, {8, 14, 0, 0},      {7, 0, 0, 0},
+            {9, -2.5, 0, 0},    {6, 0, 0, 0},      {5, 6, 0, 0},       {10, 11, 0.02, 0.03},
+            {12, 16, 0, 0},     {7, 10, 0.05, 0},  {10, 13, 0, -0.03}, {8, 0, 0, 0}};
   }
   if (name == "hills") {
-    return {{6, 0, 0, 0},          {10, 9, 0, 0.06},       {10, 11, 0.01, 0.08}, {8, 12, 0, -0.07},
-            {8, 10, -0.02, -0.09}, {7, 0, 0, 0},           {8, -2.0, 0, 0.02},   {5, 0, 0, 0},
-            {12, 14, 0, 0.05},     {10, 15, 0.015, -0.06}, {10, 12, 0, 0.07},    {8, 0, 0, 0}};
+    return {{6, 0, 0, 0},          {10, 9, 0, 0.06},  {10, 11, 0.01, 0.08},   {8, 12, 0, -0.07},
+            {8, 10, -0.02, -0.09}, {7, 0, 0, -0.09},  {8, -2.0, 0, -0.09},    {5, 0, 0, -0.09},
+            {6, 6, 0, -0.09},      {12, 14, 0, 0.05}, {10, 15, 0.015, -0.06}, {10, 12, 0, 0.07},
+            {8, 0, 0, 0}};
   }
   if (name == "straight") return {{200, 10, 0, 0}};
   if (name == "circle") return {{200, 8, 1.0 / 30.0, 0}};

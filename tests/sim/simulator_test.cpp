@@ -199,3 +199,26 @@ TEST(Simulator, TunnelIsFeaturelessAlongItsAxis) {
 
 }  // namespace
 }  // namespace threedro::core::sim
+
+namespace threedro::core::sim {
+namespace {
+
+TEST(Simulator, GroundFollowsTheTrajectoryAltitude) {
+  SimulatorConfig c;
+  c.route = "hills";
+  c.scene = "empty";
+  c.max_range_m = 50;
+  const Simulation sim = BuildSimulation(c);
+  double climb = 0;
+  const double z0 = sim.trajectory.At(sim.scan_times_us.front()).p_enu_m.z();
+  for (size_t k = 0; k < sim.scan_times_us.size(); k += 7) {
+    const TrajectoryState s = sim.trajectory.At(sim.scan_times_us[k]);
+    // The road surface is the radar's lever-arm height below it (tilt and roll are small).
+    EXPECT_NEAR(sim.world->GroundZ(s.p_enu_m.x(), s.p_enu_m.y()), s.p_enu_m.z() - 1.9, 0.15) << k;
+    climb = std::max(climb, std::abs(s.p_enu_m.z() - z0));
+  }
+  EXPECT_GT(climb, 5.0);  // the route really has hills
+}
+
+}  // namespace
+}  // namespace threedro::core::sim
