@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include <cmath>
+
 namespace threedro::solvers {
 
 Eigen::Vector2d EstimateDopplerVelocity(const core::PreprocessedScan& scan,
@@ -15,6 +17,21 @@ Eigen::Vector2d EstimateDopplerVelocity(const core::PreprocessedScan& scan,
   DopplerVelocityReport& rep = report ? *report : local;
   rep = DopplerVelocityReport();
   rep.num_pixels = factor.num_pixels();
+  if (config.coarse_search_max_mps > 0.0 && config.coarse_search_step_mps > 0.0) {
+    Eigen::Vector2d best = v;
+    double best_score = factor.Score(v);
+    const int steps =
+        static_cast<int>(std::floor(config.coarse_search_max_mps / config.coarse_search_step_mps));
+    for (int k = -steps; k <= steps; ++k) {
+      const Eigen::Vector2d c(k * config.coarse_search_step_mps, v.y());
+      const double score = factor.Score(c);
+      if (score > best_score) {
+        best_score = score;
+        best = c;
+      }
+    }
+    v = best;
+  }
   rep.initial_score = factor.Score(v);
   if (factor.num_pixels() == 0) {
     rep.message = "no non-zero down-chirp pixels in the range window";

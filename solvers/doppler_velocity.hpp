@@ -15,6 +15,12 @@ struct DopplerVelocityConfig {
   Eigen::Vector2d v_init_mps = Eigen::Vector2d::Zero();  // e.g. the previous scan's velocity
   // As the DRO reference: a seed slower than this starts from rest.
   double zero_init_below_mps = 0.75;
+  // Cold start (e.g. the first scan of a run that starts moving): when > 0, first scan the score
+  // along vx in [-max, max] at `coarse_search_step_mps` (vy kept at the seed's) and start from
+  // the best; the score's basin is only ~1-2 m/s wide. 0 disables it (DRO seeds from the
+  // previous scan instead).
+  double coarse_search_max_mps = 0.0;
+  double coarse_search_step_mps = 0.5;
   int max_iterations = 100;
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;

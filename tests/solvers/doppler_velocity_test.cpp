@@ -48,6 +48,15 @@ TEST(EstimateDopplerVelocity, RecoversForwardAndLateralVelocity) {
   }
 }
 
+TEST(EstimateDopplerVelocity, CoarseSearchFindsAColdStartAtSpeed) {
+  const core::PreprocessedScan s = Synthetic(Eigen::Vector2d(12.0, 0.5), false, 11);
+  DopplerVelocityConfig config;  // seeded from rest
+  config.coarse_search_max_mps = 30.0;
+  const Eigen::Vector2d v = EstimateDopplerVelocity(s, config);
+  EXPECT_NEAR(v.x(), 12.0, 0.08);
+  EXPECT_NEAR(v.y(), 0.5, 0.08);
+}
+
 TEST(EstimateDopplerVelocity, StationarySyntheticScanGivesZero) {
   const core::PreprocessedScan s = Synthetic(Eigen::Vector2d::Zero(), false, 3);
   const Eigen::Vector2d v = EstimateDopplerVelocity(s);
