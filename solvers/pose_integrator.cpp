@@ -118,6 +118,8 @@ PoseIntegratorConfig PoseIntegratorConfigFromYaml(const YAML::Node& node,
   c.bias.estimate = ReadKey<bool>(node, "gyro_bias_estimate", c.bias.estimate);
   c.bias.stationary_speed_mps =
       ReadKey<double>(node, "gyro_bias_stationary_speed_mps", c.bias.stationary_speed_mps);
+  c.bias.max_change_radps =
+      ReadKey<double>(node, "gyro_bias_max_change_radps", c.bias.max_change_radps);
   c.bias.initial_bias_radps =
       ReadVectorKey<3>(node, "gyro_bias_radps", Eigen::Vector3d(c.bias.initial_bias_radps));
   c.exact_twist_step = ReadKey<bool>(node, "integration_exact_twist", c.exact_twist_step);
@@ -151,17 +153,28 @@ std::vector<core::ImuSample> SubtractGyroBias(const std::vector<core::ImuSample>
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     long count = 0;
     const auto by_time = [](const core::ImuSample& s, core::Time_us t) { return s.t_us < t; };
+    const auto slow = [&](size_t i) {
+      return records[i].v_mps.head<2>().norm() < config.stationary_speed_mps;
+    };
     for (size_t i = 0; i < records.size(); ++i) {
-      const auto& r = records[i];
-      if (r.v_mps.head<2>().norm() < config.stationary_speed_mps) {
+      // A scan counts as stationary when it and its neighbours are slow: the scans around a stop
+      // (or a creep at a few cm/s, which DRO cannot tell from rest) still rotate.
+      if (slow(i) && (i == 0 || slow(i - 1)) && (i + 1 == records.size() || slow(i + 1))) {
         const auto span = ScanSpan(records, i);
         auto it = std::lower_bound(gyro_radar.begin(), gyro_radar.end(), span.first, by_time);
+        Eigen::Vector3d scan_sum = Eigen::Vector3d::Zero();
         long n = 0;
         for (; it != gyro_radar.end() && it->t_us <= span.second; ++it, ++n) {
-          sum += it->gyro_radps;
+          scan_sum += it->gyro_radps;
         }
-        count += n;
-        if (n > 0) ++stationary;
+        // Once a bias is known, a "stationary" scan whose mean rate is far from it is moving.
+        const bool consistent = count == 0 || (scan_sum / std::max<long>(n, 1) - bias).norm() <=
+                                                  config.max_change_radps;
+        if (n > 0 && consistent) {
+          sum += scan_sum;
+          count += n;
+          ++stationary;
+        }
       }
       if (count > 0) bias = sum / static_cast<double>(count);
       scan_bias[i] = bias;

@@ -28,9 +28,14 @@ namespace threedro::solvers {
 
 // Gyro bias: the running mean of the gyro over the scans whose estimated speed is below
 // stationary_speed_mps (causal: the bias used in scan i is that of the stationary scans 0..i).
+// A scan is stationary when it and its neighbours are slow and, once a bias is known, its mean
+// rate stays within max_change_radps of it.
 struct GyroBiasConfig {
   bool estimate = true;
-  double stationary_speed_mps = 0.05;
+  double stationary_speed_mps = 0.05;  // the scan and both neighbours below this
+  // Once a bias is known, stationary scans whose mean rate differs from it by more than this are
+  // taken as moving (a creeping, pitching vehicle), not averaged in.
+  double max_change_radps = 1e-3;
   // Used until a stationary scan is seen (and always when estimate is false), radar frame.
   Eigen::Vector3d initial_bias_radps = Eigen::Vector3d::Zero();
 };
@@ -50,6 +55,7 @@ struct PoseIntegratorConfig {
 //   vz_regression_weights: [w_speed, w_speed_rate, w_roll_rate, w_pitch_rate]
 //   gyro_bias_estimate: true
 //   gyro_bias_stationary_speed_mps: 0.05
+//   gyro_bias_max_change_radps: 1e-3
 //   gyro_bias_radps: [bx, by, bz]
 //   integration_exact_twist: true
 // Throws core::ConfigError on a wrong type or an unknown model.

@@ -119,7 +119,7 @@ TEST(PoseIntegrator, EstimatesAndSubtractsGyroBiasWhileStationary) {
   config.vz.model = "measured";
   const auto res = solvers::IntegratePoses(records, gyro, Eigen::Matrix3d::Identity(), config);
   EXPECT_LT((res.gyro_bias_radps - bias).norm(), 1e-12);
-  EXPECT_EQ(res.num_stationary_scans, 20);
+  EXPECT_EQ(res.num_stationary_scans, 19);  // scan 19 borders a moving scan
   // The ramp sample straddling t_move is interpolated linearly: allow one gyro period of it.
   const double t_s = core::UsToS(records.back().scan_us - t_move_us);
   const Matrix4d expected = ConstantTwist(v, w, t_s);
