@@ -19,6 +19,12 @@ struct RadarModelConfig {
   // along (cos a, sin a, 0) in the radar frame, a = encoder * 2 pi / encoder_size.
   int num_azimuths = 400;
   Time_us azimuth_period_us = 625;
+  // Occasional timing jitter of single azimuths (the real frame has steps of 512-701 us): with
+  // this probability a row (never row 0) is measured and stamped up to the given offsets early
+  // or late. The beam still points at its encoder angle; the row's pose is taken at its stamp.
+  double azimuth_jitter_probability = 0.02;
+  Time_us azimuth_jitter_early_us = 75;
+  Time_us azimuth_jitter_late_us = 75;
   int encoder_size = 5600;
   int encoder_first = 7;
   int encoder_step = 14;

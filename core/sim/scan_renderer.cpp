@@ -89,7 +89,22 @@ RadarScan RenderScan(const Trajectory& trajectory, const World& world,
 
   std::vector<RowState> rows(N);
   for (int i = 0; i < N; ++i) {
-    const Time_us t = t_first_us + static_cast<Time_us>(i) * radar.azimuth_period_us;
+    Time_us t = t_first_us + static_cast<Time_us>(i) * radar.azimuth_period_us;
+    // Never two jittered rows in a row, so every step stays within 625 - early - late.. + late +
+    // early.
+    const bool prev_jittered =
+        i > 1 && scan.azimuth_times_us[i - 1] !=
+                     t_first_us + static_cast<Time_us>(i - 1) * radar.azimuth_period_us;
+    if (i > 0 && !prev_jittered && radar.azimuth_jitter_probability > 0.0) {
+      const std::uint64_t h = Mix(options.seed ^ Mix(static_cast<std::uint64_t>(t)));
+      const double u = static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+      if (u < radar.azimuth_jitter_probability) {
+        const double f = u / radar.azimuth_jitter_probability;  // uniform in [0, 1)
+        t += static_cast<Time_us>(std::lround(
+            -static_cast<double>(radar.azimuth_jitter_early_us) +
+            f * static_cast<double>(radar.azimuth_jitter_early_us + radar.azimuth_jitter_late_us)));
+      }
+    }
     scan.azimuth_times_us[i] = t;
     scan.encoders[i] = static_cast<std::uint16_t>((radar.encoder_first + i * radar.encoder_step) %
                                                   radar.encoder_size);

@@ -34,13 +34,14 @@ struct Predicted {
 
 // Independent prediction: the row whose beam (encoder angle, row's own pose) is closest to the
 // target, and the bin of r + sign * beta * rdot.
-Predicted Predict(const Simulation& sim, const Eigen::Vector3d& p, Time_us t_first, int row = -1) {
+Predicted Predict(const Simulation& sim, const RadarScan& scan, const Eigen::Vector3d& p,
+                  int row = -1) {
   const RadarModelConfig& r = sim.radar;
   double best = 1e9;
   Predicted out{-1, 0};
   for (int i = 0; i < r.num_azimuths; ++i) {
     if (row >= 0 && i != row) continue;
-    const TrajectoryState s = sim.trajectory.At(t_first + i * r.azimuth_period_us);
+    const TrajectoryState s = sim.trajectory.At(scan.azimuth_times_us[i]);
     const Eigen::Vector3d q = s.C_enu_radar.transpose() * (p - s.p_enu_m);
     const double az = std::atan2(q.y(), q.x());  // azimuth a <-> direction (cos a, sin a, 0)
     const double delta =
@@ -108,7 +109,7 @@ TEST(ScanRenderer, PointReflectorAtPredictedAzimuthBinMotionAndDoppler) {
   int row = -1;
   double bin = 0;
   FindPeak(scan, &row, &bin);
-  const Predicted pred = Predict(sim, p, t_first);
+  const Predicted pred = Predict(sim, scan, p);
   EXPECT_EQ(row, pred.row);
   EXPECT_NEAR(bin, pred.bin, 0.3);
 
@@ -125,18 +126,18 @@ TEST(ScanRenderer, PointReflectorAtPredictedAzimuthBinMotionAndDoppler) {
 
   // Both chirps: the neighbouring rows measure the opposite chirp, shifted by 2 beta rdot.
   const int other = row % 2 == 0 ? row + 1 : row - 1;
-  const Predicted pred_other = Predict(sim, p, t_first, other);
+  const Predicted pred_other = Predict(sim, scan, p, other);
   EXPECT_NEAR(RowCentroid(scan, other), pred_other.bin, 0.3);
   const double up_minus_down =
       (row % 2 == 1 ? bin - RowCentroid(scan, other) : RowCentroid(scan, other) - bin);
   // The target recedes (rdot > 0): the up-chirp sees it farther, by 2 beta rdot in total.
-  const TrajectoryState sr0 = sim.trajectory.At(t_first + row * 625);
+  const TrajectoryState sr0 = sim.trajectory.At(scan.azimuth_times_us[row]);
   const double rdot = ((p - sr0.p_enu_m).normalized()).dot(-sr0.v_enu_mps);
   ASSERT_GT(rdot, 3.0);
   EXPECT_NEAR(up_minus_down, 2 * sim.radar.doppler.beta_s() * rdot / sim.radar.resolution_m, 0.5);
   EXPECT_GT(up_minus_down, 8.0);
   // Including the range offset: the measured bin is (r - offset) / res, 7 bins more than r / res.
-  const TrajectoryState sr = sim.trajectory.At(t_first + row * 625);
+  const TrajectoryState sr = sim.trajectory.At(scan.azimuth_times_us[row]);
   EXPECT_GT(bin, (p - sr.p_enu_m).norm() / sim.radar.resolution_m + 7.0 - 12.0);
 }
 
@@ -165,7 +166,7 @@ TEST(ScanRenderer, OlderRadarHasSingleChirpAndFixedSign) {
   int row = -1;
   double bin = 0;
   FindPeak(scan, &row, &bin);
-  const TrajectoryState sr = sim.trajectory.At(t_first + row * 625);
+  const TrajectoryState sr = sim.trajectory.At(scan.azimuth_times_us[row]);
   const double range = (p - sr.p_enu_m).norm();
   const double rdot = ((p - sr.p_enu_m) / range).dot(-sr.v_enu_mps);
   ASSERT_LT(rdot, -5.0);

@@ -62,7 +62,16 @@ TEST(Simulator, RoundTripThroughTheSequenceReader) {
   EXPECT_DOUBLE_EQ(scan.resolution_m, 0.04381);
   EXPECT_DOUBLE_EQ(scan.range_offset_m, -0.31);
   EXPECT_EQ(scan.stamp_us, scan.azimuth_times_us[0]);  // file name = row-0 time
-  EXPECT_EQ(scan.azimuth_times_us[1] - scan.azimuth_times_us[0], 625);
+  // 625 us per azimuth with occasional jitter, as in the real frame.
+  int exact = 0;
+  for (int i = 1; i < 400; ++i) {
+    const Time_us step = scan.azimuth_times_us[i] - scan.azimuth_times_us[i - 1];
+    EXPECT_GE(step, 512);
+    EXPECT_LE(step, 701);
+    exact += step == 625;
+  }
+  EXPECT_GT(exact, 350);
+  EXPECT_NEAR(scan.azimuth_times_us[399] - scan.azimuth_times_us[0], 399 * 625, 75);
   EXPECT_EQ(scan.encoders[0], 7);
   EXPECT_EQ(scan.encoders[399], 5593);
   EXPECT_FALSE(scan.is_up_chirp(0));
