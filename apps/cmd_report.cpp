@@ -7,12 +7,16 @@
 #include "apps/command.hpp"
 #include "apps/common_flags.hpp"
 #include "core/error.hpp"
+#include "core/eval/route_table.hpp"
 #include "core/io/csv_io.hpp"
 #include "solvers/run_report.hpp"
 
 DEFINE_string(runs, "", "report: run folders (output of `threedro run`), comma separated");
 DEFINE_string(reference, THREEDRO_SOURCE_DIR "/data/reference",
               "report: folder with the paper's tables (se3_per_route.csv, ...)");
+
+DEFINE_string(route_table, THREEDRO_SOURCE_DIR "/data/routes/boreas_rt_routes.csv",
+              "report: sequence -> route table for rows whose route is unknown");
 
 namespace threedro::apps {
 namespace {
@@ -29,6 +33,13 @@ int RunReport() {
     }
     const auto r = solvers::ReadMetricsCsv(path.string());
     rows.insert(rows.end(), r.begin(), r.end());
+  }
+  // Route from the sequence name where the run did not record one.
+  if (!FLAGS_route_table.empty() && std::filesystem::exists(FLAGS_route_table)) {
+    const core::RouteTable table = core::ReadRouteTable(FLAGS_route_table);
+    for (auto& r : rows) {
+      if (r.route.empty() || r.route == "unknown") r.route = table.RouteOf(r.sequence);
+    }
   }
   std::string csv;
   const std::string md = solvers::ComparisonReport(rows, FLAGS_reference, &csv);
@@ -49,4 +60,5 @@ int RunReport() {
 THREEDRO_REGISTER_COMMAND("report", "our runs next to the 3DRO paper's per-route tables",
                           "--runs=DIR[,DIR...] [--reference=data/reference] [--out=DIR] "
                           "[--csv=FILE]",
-                          {"runs", "reference", "out", "csv"}, threedro::apps::RunReport);
+                          {"runs", "reference", "route_table", "out", "csv"},
+                          threedro::apps::RunReport);
