@@ -149,16 +149,20 @@ std::vector<VzFeatures> ComputeVzFeatures(const std::vector<core::VelocityRecord
     }
     if (gyro_radar.empty()) continue;
     const auto by_time = [](const core::ImuSample& s, core::Time_us t) { return s.t_us < t; };
-    auto lo = std::lower_bound(gyro_radar.begin(), gyro_radar.end(), r.first_azimuth_us, by_time);
+    // A log without azimuth times (both 0) takes the sample nearest to the scan time.
+    const bool unset = r.first_azimuth_us == 0 && r.last_azimuth_us == 0;
+    const core::Time_us first_us = unset ? r.scan_us : r.first_azimuth_us;
+    const core::Time_us last_us = unset ? r.scan_us - 1 : r.last_azimuth_us;
+    auto lo = std::lower_bound(gyro_radar.begin(), gyro_radar.end(), first_us, by_time);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int n = 0;
-    for (auto it = lo; it != gyro_radar.end() && it->t_us <= r.last_azimuth_us; ++it, ++n) {
+    for (auto it = lo; it != gyro_radar.end() && it->t_us <= last_us; ++it, ++n) {
       sum += it->gyro_radps;
     }
     if (n == 0) {  // no sample inside the scan: the nearest one
       auto near = lo == gyro_radar.end() ? std::prev(lo) : lo;
       if (lo != gyro_radar.begin() && lo != gyro_radar.end() &&
-          r.first_azimuth_us - std::prev(lo)->t_us < lo->t_us - r.first_azimuth_us) {
+          first_us - std::prev(lo)->t_us < lo->t_us - first_us) {
         near = std::prev(lo);
       }
       sum = near->gyro_radps;
