@@ -67,9 +67,18 @@ add_executable(threedro ${THREEDRO_APP_SRCS})
 target_compile_options(threedro PRIVATE ${THREEDRO_WARNINGS})
 target_link_libraries(threedro PRIVATE threedro_solvers threedro_sim threedro_eval threedro_io
                       threedro_core yaml-cpp gflags)
+# The exact source revision, recorded beside every run's outputs (batch provenance).
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE THREEDRO_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT THREEDRO_GIT_DESCRIBE)
+  set(THREEDRO_GIT_DESCRIBE "unknown")
+endif()
 target_compile_definitions(threedro PRIVATE
   THREEDRO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-  THREEDRO_VERSION="${PROJECT_VERSION}")
+  THREEDRO_VERSION="${PROJECT_VERSION}"
+  THREEDRO_GIT_DESCRIBE="${THREEDRO_GIT_DESCRIBE}")
 
 if(THREEDRO_BUILD_TESTS)
   enable_testing()

@@ -18,9 +18,6 @@
 
 DEFINE_string(dataset, "", "dataset root: a folder of sequence folders (batch)");
 DEFINE_int32(jobs, 0, "sequences run at once (batch); 0: CPUs / threads per run");
-// Comma-separated sequence names (batch also takes fnmatch globs). Defined by cmd_evaluate.cpp,
-// which means the same by it; gflags allows one definition per binary.
-DECLARE_string(sequences);
 DEFINE_bool(only_missing, false, "skip sequences already finished in --out (batch)");
 DEFINE_string(emit, "",
               "parallel | slurm: write the per-sequence jobs into --out instead of running them "

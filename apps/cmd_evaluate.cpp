@@ -17,9 +17,6 @@ DEFINE_string(routes, "",
               "sequence -> route table (CSV `sequence,route`); default: the repository's "
               "data/routes/boreas_rt_routes.csv");
 DEFINE_string(route_csv, "", "also write the per-route averages as CSV to this file");
-DEFINE_string(sequences, "",
-              "comma-separated sequences to evaluate (default: every *.txt in --pred); a missing "
-              "prediction is an error");
 DEFINE_bool(per_length, false, "also print the errors per segment length (100 .. 800 m)");
 DEFINE_int32(eval_step, 4, "a segment starts at every N-th frame (4 = devkit radar benchmark)");
 DEFINE_string(velocity, "",

@@ -10,3 +10,5 @@ DEFINE_string(json, "", "also write the results as JSON to this file");
 DEFINE_int32(threads, 1, "worker threads");
 DEFINE_int32(seed, 1, "random seed (same seed, same bytes)");
 DEFINE_bool(progress, true, "show a progress bar on stderr");
+DEFINE_string(sequences, "",
+              "comma-separated sequence names (batch also takes globs); default: all found");

@@ -6,6 +6,7 @@
 
 DECLARE_string(out);
 DECLARE_string(sequence);
+DECLARE_string(sequences);
 DECLARE_string(config);
 DECLARE_string(gt);
 DECLARE_string(mode);
