@@ -1,0 +1,89 @@
+// DRO on a short simulated Boreas-RT suburbs sequence driven by the shared real trajectory:
+// planar velocity RMSE against the simulator's ground truth and the SE(2) end-point drift, modes
+// dro-g and dro-gd. Kept short (20 s) for CI; full-length figures: scripts/dro_results.sh.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/io/sequence.hpp"
+#include "core/lie.hpp"
+#include "core/sim/simulator.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/dro_pipeline.hpp"
+#include "test_support.hpp"
+
+namespace threedro {
+namespace {
+
+struct Errors {
+  double v_rmse_mps = 0.0;
+  double drift_pct = 0.0;
+  double path_m = 0.0;
+};
+
+Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
+  solvers::DroConfig c =
+      solvers::LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/boreas_rt.yaml");
+  c.mode = mode;
+  solvers::DroPipeline dro(c, seq.T_radar_imu().topLeftCorner<3, 3>(), true);
+  std::vector<solvers::ScanResult> res;
+  dro.SetCallback([&](const solvers::ScanResult& r) { res.push_back(r); });
+  core::Time_us prev_first = 0;
+  for (size_t i = 0; i < seq.num_scans(); ++i) {
+    const core::RadarScan s = seq.LoadScan(i);
+    const core::Time_us from = i == 0 ? s.azimuth_times_us.front() : prev_first;
+    dro.Process(s, seq.ImuBetween(from, s.azimuth_times_us.back()));
+    prev_first = s.azimuth_times_us.front();
+  }
+  dro.Finish();
+  Errors e;
+  double sq = 0.0;
+  int n = 0;
+  const auto gt0 = seq.GroundTruthAt(res.front().stamp_us);
+  EXPECT_TRUE(gt0.has_value());
+  Eigen::Vector3d prev_p = gt0->p_enu_m;
+  for (const auto& r : res) {
+    const auto gt = seq.GroundTruthAt(r.stamp_us);
+    if (!gt) continue;
+    e.path_m += (gt->p_enu_m - prev_p).norm();
+    prev_p = gt->p_enu_m;
+    if (r.index < 2) continue;  // bootstrap scans
+    const Eigen::Vector2d v_gt = gt->v_sensor_mps().head<2>();
+    sq += (r.v_mps - v_gt).squaredNorm();
+    ++n;
+  }
+  e.v_rmse_mps = std::sqrt(sq / std::max(n, 1));
+  // End point: the last scan in the first scan's sensor frame (planar part).
+  const auto gtN = seq.GroundTruthAt(res.back().stamp_us);
+  const core::Matrix4d T_0_N = core::InverseSE3(gt0->T_enu_sensor()) * gtN->T_enu_sensor();
+  const core::Pose2 est = res.front().T_world_stamp.Inverse() * res.back().T_world_stamp;
+  e.drift_pct = 100.0 * (est.r_m - T_0_N.block<2, 1>(0, 3)).norm() / std::max(e.path_m, 1.0);
+  std::printf("%s: planar velocity RMSE %.3f m/s, end-point drift %.2f %% of %.1f m\n",
+              solvers::DroModeName(mode).c_str(), e.v_rmse_mps, e.drift_pct, e.path_m);
+  return e;
+}
+
+TEST(SimulatedDro, SuburbsShort) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  core::sim::SimulatorConfig sc;
+  sc.trajectory_csv = traj.string();
+  sc.scene = "suburbs";
+  sc.start_s = 100.0;
+  sc.duration_s = 20.0;
+  const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
+  core::sim::SimulateSequence(sc, dir);
+  const core::Sequence seq = core::Sequence::Open(dir);
+  ASSERT_GT(seq.num_scans(), 60u);
+  for (solvers::DroMode m : {solvers::DroMode::kDroG, solvers::DroMode::kDroGD}) {
+    const Errors e = RunMode(seq, m);
+    EXPECT_GT(e.path_m, 50.0);
+    EXPECT_LT(e.v_rmse_mps, 0.3) << solvers::DroModeName(m);
+    EXPECT_LT(e.drift_pct, 3.0) << solvers::DroModeName(m);
+  }
+}
+
+}  // namespace
+}  // namespace threedro
