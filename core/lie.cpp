@@ -109,6 +109,13 @@ void C_enu_sensorToYpr(const Eigen::Matrix3d& C, double* yaw_rad, double* pitch_
   }
 }
 
+Eigen::Matrix3d PhysicalYprToC_enu_sensor(double yaw_rad, double pitch_rad, double roll_rad) {
+  return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(-pitch_rad, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
 double RotationAngle(const Eigen::Matrix3d& C) {
   return std::acos(std::clamp((C.trace() - 1.0) * 0.5, -1.0, 1.0));
 }

@@ -66,6 +66,14 @@ Eigen::Matrix3d YprToC_enu_sensor(double yaw_rad, double pitch_rad, double roll_
 void C_enu_sensorToYpr(const Eigen::Matrix3d& C, double* yaw_rad, double* pitch_rad,
                        double* roll_rad);
 
+// The heading-independent reading of the same three angles, C_enu_sensor = Rz(y) Ry(-p) Rx(r)
+// with active elementary rotations (x forward, pitch > 0 nose up for the z-down radar frame).
+// The 2021 Boreas ground truth's vehicle motion is consistent with this reading and not with the
+// devkit's (docs/conventions.md, "Caveat: pitch and roll under the devkit matrix"): the
+// simulator uses it to take the physical attitude out of a real radar_poses.csv. Evaluation keeps
+// YprToC_enu_sensor, as the official evaluator does.
+Eigen::Matrix3d PhysicalYprToC_enu_sensor(double yaw_rad, double pitch_rad, double roll_rad);
+
 // Rotation angle of C in [0, pi], robust to round-off outside [-1, 1].
 double RotationAngle(const Eigen::Matrix3d& C);
 

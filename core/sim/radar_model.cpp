@@ -17,7 +17,9 @@ RadarModelConfig RadarModelConfig::BoreasOld() {
   RadarModelConfig c;
   c.type = RadarType::kBoreasOld;
   c.resolution_m = kResolutionOldBoreas_m;
-  c.range_offset_m = 0.0;
+  // The Boreas documentation and devkit calibration give -0.31 m for the Navtech radar of
+  // every Boreas era, and the readers apply it (docs/conventions.md, "Radar scans").
+  c.range_offset_m = kBoreasRtRangeOffset_m;
   c.alternating_chirps = false;
   c.row0_chirp_byte = 255;
   return c;

@@ -75,7 +75,11 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
         road_points.push_back(g.p_enu_m - Eigen::Vector3d(0, 0, config.ground_below_radar_m));
       if (g.t_us < t0 - 2000000 || g.t_us > t1 + 2000000) continue;
       t_us.push_back(g.t_us);
-      T_enu_vehicle.push_back(g.T_enu_sensor() * T_radar_vehicle);
+      // Physical attitude, not the devkit matrix: the latter ties pitch to East, which would
+      // give the simulated radar a heading-dependent vertical velocity of ~2.5 % of the speed.
+      const Matrix4d T_enu_radar = MakeSE3(
+          PhysicalYprToC_enu_sensor(g.heading_rad, g.pitch_rad, g.roll_rad), g.p_enu_m);
+      T_enu_vehicle.push_back(T_enu_radar * T_radar_vehicle);
     }
     if (t_us.size() < 8 || t0 >= gt.back().t_us)
       throw ConfigError("--start-s / --duration-s select no part of " + config.trajectory_csv);

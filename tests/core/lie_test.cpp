@@ -112,3 +112,23 @@ TEST(LieTest, RotationAngleClampsRoundOff) {
 
 }  // namespace
 }  // namespace threedro::core
+
+namespace threedro::core {
+namespace {
+
+TEST(LieTest, PhysicalYprKeepsHeadingAndTiesPitchToTheVehicle) {
+  // z-down radar frame (roll pi): x axis points along the heading, raised by the pitch, at any
+  // heading. The devkit matrix agrees on heading but not on pitch away from heading 0.
+  for (double yaw : {0.0, 0.7, 1.6, -2.5}) {
+    const Eigen::Vector3d x = PhysicalYprToC_enu_sensor(yaw, 0.05, M_PI) * Eigen::Vector3d::UnitX();
+    EXPECT_NEAR(std::atan2(x.y(), x.x()), yaw, 1e-12);
+    EXPECT_NEAR(std::asin(x.z()), 0.05, 1e-12);
+    const Eigen::Vector3d xd = YprToC_enu_sensor(yaw, 0.0, M_PI) * Eigen::Vector3d::UnitX();
+    EXPECT_NEAR(std::atan2(xd.y(), xd.x()), yaw, 1e-12);
+  }
+  const Eigen::Vector3d z = PhysicalYprToC_enu_sensor(0.3, 0.0, M_PI) * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(z.z(), -1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace threedro::core

@@ -170,8 +170,9 @@ TEST(ScanRenderer, OlderRadarHasSingleChirpAndFixedSign) {
   const double range = (p - sr.p_enu_m).norm();
   const double rdot = ((p - sr.p_enu_m) / range).dot(-sr.v_enu_mps);
   ASSERT_LT(rdot, -5.0);
-  // Every row carries the same (up-chirp) shift: r + beta rdot, offset 0.
-  EXPECT_NEAR(bin, (range + sim.radar.doppler.beta_s() * rdot) / 0.0596, 0.3);
+  // Every row carries the same (up-chirp) shift: r + beta rdot, with the -0.31 m Navtech offset.
+  EXPECT_DOUBLE_EQ(scan.range_offset_m, -0.31);
+  EXPECT_NEAR(bin, (range + sim.radar.doppler.beta_s() * rdot + 0.31) / 0.0596, 0.3);
   EXPECT_NEAR(RowCentroid(scan, row + 1), bin, 0.5);
 }
 
