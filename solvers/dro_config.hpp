@@ -33,6 +33,8 @@ struct DroConfig {
   double gyro_bias_alpha = 0.01;        // running-mean weight once initialised
   double min_time_bias_init_s = 3.0;    // imu: min_time_bias_init
   double doppler_weight = 1.0;          // weight of the Doppler score beside the direct score
+  // Seed of the first scan (e.g. a known start speed); the later scans start from the previous.
+  Eigen::Vector2d initial_velocity_mps = Eigen::Vector2d::Zero();
   // Preprocessing (gp:, radar:, doppler:) and the Doppler factor.
   core::PreprocessConfig preprocess;
   factors::DopplerFactorConfig doppler;

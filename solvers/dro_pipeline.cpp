@@ -325,7 +325,9 @@ void DroPipeline::Emit(Scan* s) {
 void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
   Prepare(s.get(), raw, imu);
-  const Eigen::Vector3d seed = prev_ ? prev_->x : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d seed = prev_ ? prev_->x
+                                     : Eigen::Vector3d(config_.initial_velocity_mps.x(),
+                                                       config_.initial_velocity_mps.y(), 0.0);
   Solve(s.get(), seed, /*allow_guards=*/count_ > 1);
 
   if (count_ == 1 && pending_first_ && UsesDirect() && s->result.registered) Bootstrap(s.get());
