@@ -13,9 +13,6 @@
 #include "core/io/csv_io.hpp"
 
 DEFINE_string(pred, "", "folder of <sequence>.txt odometry results (rows: t_us + 3x4 of T_k_0)");
-DEFINE_string(routes, "",
-              "sequence -> route table (CSV `sequence,route`); default: the repository's "
-              "data/routes/boreas_rt_routes.csv");
 DEFINE_string(route_csv, "", "also write the per-route averages as CSV to this file");
 DEFINE_bool(per_length, false, "also print the errors per segment length (100 .. 800 m)");
 DEFINE_int32(eval_step, 4, "a segment starts at every N-th frame (4 = devkit radar benchmark)");

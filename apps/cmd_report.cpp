@@ -15,9 +15,6 @@ DEFINE_string(runs, "", "report: run folders (output of `threedro run`), comma s
 DEFINE_string(reference, THREEDRO_SOURCE_DIR "/data/reference",
               "report: folder with the paper's tables (se3_per_route.csv, ...)");
 
-DEFINE_string(route_table, THREEDRO_SOURCE_DIR "/data/routes/boreas_rt_routes.csv",
-              "report: sequence -> route table for rows whose route is unknown");
-
 namespace threedro::apps {
 namespace {
 
@@ -35,8 +32,8 @@ int RunReport() {
     rows.insert(rows.end(), r.begin(), r.end());
   }
   // Route from the sequence name where the run did not record one.
-  if (!FLAGS_route_table.empty() && std::filesystem::exists(FLAGS_route_table)) {
-    const core::RouteTable table = core::ReadRouteTable(FLAGS_route_table);
+  if (const std::string routes = RouteTablePath(); !routes.empty()) {
+    const core::RouteTable table = core::ReadRouteTable(routes);
     for (auto& r : rows) {
       if (r.route.empty() || r.route == "unknown") r.route = table.RouteOf(r.sequence);
     }
@@ -60,5 +57,4 @@ int RunReport() {
 THREEDRO_REGISTER_COMMAND("report", "our runs next to the 3DRO paper's per-route tables",
                           "--runs=DIR[,DIR...] [--reference=data/reference] [--out=DIR] "
                           "[--csv=FILE]",
-                          {"runs", "reference", "route_table", "out", "csv"},
-                          threedro::apps::RunReport);
+                          {"runs", "reference", "routes", "out", "csv"}, threedro::apps::RunReport);

@@ -1,4 +1,8 @@
-// `threedro run`: DRO planar velocities (and DRO's own SE(2) odometry) for one sequence.
+// `threedro run`: DRO planar velocities and DRO's own SE(2) odometry for one sequence, then the
+// 3DRO stage (SE(3) integration with and without the vertical-velocity model) and, where the
+// sequence has ground truth, report.md / metrics.csv.
+#include <yaml-cpp/yaml.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -8,10 +12,13 @@
 #include "apps/command.hpp"
 #include "apps/common_flags.hpp"
 #include "core/error.hpp"
+#include "core/eval/route_table.hpp"
 #include "core/io/csv_io.hpp"
 #include "core/io/sequence.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
+#include "solvers/pose_integrator.hpp"
+#include "solvers/run_report.hpp"
 
 DEFINE_string(dro_loss, "", "run: direct objective (dro_cubic, linear, ls_huber, ls_cauchy)");
 DEFINE_string(dro_solver, "", "run: lbfgs or gradient_ascent");
@@ -38,14 +45,20 @@ int RunDro() {
     throw core::ConfigError("run: --sequence and --out are required");
   }
   solvers::DroConfig config;
-  if (!FLAGS_config.empty()) config = solvers::LoadDroConfig(FLAGS_config);
+  solvers::PoseIntegratorConfig se3_config;
+  if (!FLAGS_config.empty()) {
+    config = solvers::LoadDroConfig(FLAGS_config);
+    se3_config = solvers::PoseIntegratorConfigFromYaml(YAML::LoadFile(FLAGS_config));
+  }
   if (!FLAGS_mode.empty()) config.mode = solvers::ParseDroMode(FLAGS_mode);
   if (!FLAGS_dro_loss.empty()) config.loss = FLAGS_dro_loss;
   if (!FLAGS_dro_solver.empty()) config.solver.method = FLAGS_dro_solver;
 
   const core::Sequence seq = core::Sequence::Open(FLAGS_sequence);
   const bool has_gyro = seq.has_imu() && config.mode != solvers::DroMode::kDro;
-  const Eigen::Matrix3d C_radar_imu = seq.T_radar_imu().topLeftCorner<3, 3>();
+  // Missing calibration is an error here, not a silent identity rotation of the gyro.
+  const Eigen::Matrix3d C_radar_imu =
+      has_gyro ? solvers::RadarImuRotation(seq) : Eigen::Matrix3d::Identity();
   solvers::DroPipeline dro(config, C_radar_imu, has_gyro);
 
   std::vector<core::VelocityRecord> velocities;
@@ -107,9 +120,42 @@ int RunDro() {
       << " scans/s)\n# stage totals [s]: preprocess " << total.preprocess_s << ", setup "
       << total.setup_s << ", solve " << total.solve_s << ", map " << total.map_s << "\n";
   const fs::path out(FLAGS_out);
+  // The SE(3) stage computes both variants before writing either, and runs before DRO's outputs
+  // are written, so an error in it leaves no output behind. Without a gyro there is no SE(3).
+  solvers::IntegrationResult se3;
+  double se3_us_per_scan = 0.0;
+  if (seq.has_imu()) {
+    const auto t_se3 = std::chrono::steady_clock::now();
+    se3 = solvers::WriteSe3Odometry(seq, velocities, se3_config, out.string());
+    se3_us_per_scan =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_se3)
+            .count() /
+        std::max<size_t>(1, velocities.size());
+    log << "# SE(3) stage (both variants, incl. writing): " << se3_us_per_scan
+        << " us/scan, vz model " << se3_config.vz.model << "\n";
+  } else {
+    std::cout << seq.name() << ": no IMU: SE(3) odometry skipped (DRO SE(2) only)\n";
+  }
   core::WriteVelocityCsv((out / "velocities" / (seq.name() + ".csv")).string(), velocities);
   core::WriteOdometryTxt((out / "odometry_se2" / (seq.name() + ".txt")).string(), poses);
   core::WriteFileAtomic((out / "logs" / (seq.name() + "_dro.log")).string(), log.str());
+  if (seq.has_ground_truth()) {
+    solvers::RunReportInput in;
+    in.out_dir = out.string();
+    in.sequence = seq.name();
+    if (const std::string routes = RouteTablePath(); !routes.empty())
+      in.route = core::ReadRouteTable(routes).RouteOf(seq.name());
+    in.gt = seq.ground_truth();
+    in.velocities = velocities;
+    in.velocities_with_vz = se3.velocities;
+    in.vz_model = se3_config.vz.model;
+    in.timing.velocity_ms_per_scan = wall_s * 1e3 / std::max<size_t>(1, velocities.size());
+    in.timing.integration_us_per_scan = se3_us_per_scan;
+    solvers::WriteRunReport(out.string(), {solvers::EvaluateRun(in)});
+  } else {
+    std::cout << seq.name() << ": no ground truth (applanix/radar_poses.csv): odometry written, "
+              << "no evaluation\n";
+  }
   std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
             << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, "
             << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> " << out.string()
@@ -120,9 +166,11 @@ int RunDro() {
 }  // namespace
 }  // namespace threedro::apps
 
-THREEDRO_REGISTER_COMMAND("run", "DRO planar velocity and SE(2) odometry of one sequence",
+THREEDRO_REGISTER_COMMAND("run",
+                          "DRO velocities and SE(2) odometry, 3DRO SE(3) odometry and the report "
+                          "of one sequence",
                           "threedro run --sequence SEQDIR --out OUTDIR [--config FILE.yaml] "
                           "[--mode dro|dro-g|dro-d|dro-gd]",
                           {"sequence", "out", "config", "mode", "progress", "dro_loss",
-                           "dro_solver", "dro_max_scans"},
+                           "dro_solver", "dro_max_scans", "routes"},
                           threedro::apps::RunDro);

@@ -7,6 +7,7 @@
 DECLARE_string(out);
 DECLARE_string(sequence);
 DECLARE_string(sequences);
+DECLARE_string(routes);
 DECLARE_string(config);
 DECLARE_string(gt);
 DECLARE_string(mode);
@@ -15,3 +16,12 @@ DECLARE_string(json);
 DECLARE_int32(threads);
 DECLARE_int32(seed);
 DECLARE_bool(progress);
+
+#include <string>
+
+namespace threedro::apps {
+
+// --routes, else the repository's data/routes/boreas_rt_routes.csv; empty when neither exists.
+std::string RouteTablePath();
+
+}  // namespace threedro::apps

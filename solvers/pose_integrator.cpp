@@ -292,15 +292,8 @@ Eigen::Matrix3d RadarImuRotation(const core::Sequence& sequence) {
     throw core::DataError(sequence.dir() + "/calib", 0,
                           "calibration missing: the gyro cannot be rotated into the radar frame");
   }
-  namespace fs = std::filesystem;
-  const fs::path dir(sequence.dir());
-  const core::Calibration& calib = sequence.calibration();
-  if (fs::exists(dir / "imu" / "dmu_imu.csv") || fs::exists(dir / "imu" / "dmu_imu_infilled.csv")) {
-    return calib.T_radar_dmu().topLeftCorner<3, 3>();
-  }
-  const core::Matrix4d T_radar_applanix =
-      calib.T_radar_lidar * core::InverseSE3(calib.T_applanix_lidar);
-  return T_radar_applanix.topLeftCorner<3, 3>();
+  // The Sequence knows which IMU it loaded (DMU or Applanix) and so which frame it is in.
+  return sequence.T_radar_imu().topLeftCorner<3, 3>();
 }
 
 IntegrationResult WriteSe3Odometry(const core::Sequence& sequence,

@@ -99,9 +99,9 @@ IntegrationResult IntegratePoses(const std::vector<core::VelocityRecord>& record
                                  const Eigen::Matrix3d& C_radar_imu,
                                  const PoseIntegratorConfig& config);
 
-// C_radar_imu for the IMU a Sequence serves: C_radar_dmu (calibration T_radar_dmu) when the
-// folder has imu/dmu_imu.csv or imu/dmu_imu_infilled.csv, else the Applanix frame
-// (T_radar_lidar inv(T_applanix_lidar)). Throws core::DataError when calibration is missing.
+// C_radar_imu for the IMU the Sequence loaded (Sequence::T_radar_imu): C_radar_dmu for the DMU
+// files, the Applanix frame (T_radar_lidar inv(T_applanix_lidar)) for applanix/imu.csv.
+// Throws core::DataError when the calibration that IMU needs is missing.
 Eigen::Matrix3d RadarImuRotation(const core::Sequence& sequence);
 
 // Paths `run` writes: OUTDIR/odometry/<seq>.txt (configured v_z model) and

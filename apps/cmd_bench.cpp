@@ -1,0 +1,38 @@
+// `threedro bench`: times the whole pipeline on one sequence (solvers/pipeline_benchmark.hpp).
+#include <iostream>
+
+#include "apps/command.hpp"
+#include "apps/common_flags.hpp"
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "core/io/sequence.hpp"
+#include "solvers/pipeline_benchmark.hpp"
+
+DEFINE_int32(bench_max_scans, 0, "bench: process at most this many scans (0: all)");
+
+namespace threedro::apps {
+namespace {
+
+int RunBench() {
+  if (FLAGS_sequence.empty()) throw core::ConfigError("bench: --sequence is required");
+  solvers::PipelineBenchmarkOptions options;
+  if (!FLAGS_config.empty()) options.dro = solvers::LoadDroConfig(FLAGS_config);
+  if (!FLAGS_mode.empty()) options.dro.mode = solvers::ParseDroMode(FLAGS_mode);
+  if (FLAGS_bench_max_scans < 0) throw core::ConfigError("bench: --bench_max_scans must be >= 0");
+  options.max_scans = static_cast<size_t>(FLAGS_bench_max_scans);
+  options.threads = FLAGS_threads > 0 ? FLAGS_threads : 1;
+  const core::Sequence seq = core::Sequence::Open(FLAGS_sequence);
+  const solvers::PipelineBenchmarkResult r = solvers::RunPipelineBenchmark(seq, options);
+  std::cout << solvers::PipelineBenchmarkText(r);
+  if (!FLAGS_json.empty()) core::WriteFileAtomic(FLAGS_json, solvers::PipelineBenchmarkJson(r));
+  return 0;
+}
+
+}  // namespace
+}  // namespace threedro::apps
+
+THREEDRO_REGISTER_COMMAND("bench", "time the whole pipeline on one sequence, with accuracy",
+                          "threedro bench --sequence SEQDIR [--threads N] [--json FILE] "
+                          "[--config FILE.yaml] [--mode MODE] [--bench_max_scans N]",
+                          {"sequence", "threads", "json", "config", "mode", "bench_max_scans"},
+                          threedro::apps::RunBench);

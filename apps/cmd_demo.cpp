@@ -1,0 +1,145 @@
+// `threedro demo`: the paper's protocol end to end on the embedded default (the simulator), by
+// running the public subcommands exactly as a user would, each printed before it runs:
+// simulate a calibration route and a test route, estimate DRO velocities on both, calibrate kappa
+// on the first, apply it to the second, and print the report.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/command.hpp"
+#include "apps/common_flags.hpp"
+#include "core/error.hpp"
+
+extern char** environ;
+
+DEFINE_double(demo_duration_s, 0.0,
+              "demo: seconds of each simulated route (0: the whole route, 108 s and 136 s)");
+DEFINE_string(demo_calibration_route, "hills", "demo: built-in route kappa is calibrated on");
+DEFINE_string(demo_test_route, "loop", "demo: built-in route the calibrated kappa is applied to");
+
+namespace threedro::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Quote(const std::string& s) {
+  if (s.find_first_of(" \t'\"$\\") == std::string::npos) return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string SelfBinary() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw core::ConfigError("demo: cannot find its own binary (/proc/self/exe)");
+  return p.string();
+}
+
+// Runs `threedro <args>` as a child process, echoing the command first; throws on failure.
+void RunStep(const std::string& self, const std::string& title, std::vector<std::string> args) {
+  std::ostringstream line;
+  line << "threedro";
+  for (const auto& a : args) line << " " << Quote(a);
+  std::cout << "\n== " << title << "\n$ " << line.str() << "\n" << std::flush;
+  args.insert(args.begin(), self);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+    throw core::ConfigError("demo: could not start " + self);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw core::ConfigError("demo: step '" + title + "' failed (" +
+                            (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
+                                               : "signal " + std::to_string(WTERMSIG(status))) +
+                            "); command: " + line.str());
+  }
+}
+
+std::string SequenceName(const std::string& route) { return "boreas-sim-" + route; }
+
+int RunDemo() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path out =
+      fs::absolute(FLAGS_out.empty() ? fs::path("threedro_demo") : fs::path(FLAGS_out));
+  const std::string self = SelfBinary();
+  const fs::path seqs = out / "sequences";
+  const fs::path calib_seq = seqs / SequenceName(FLAGS_demo_calibration_route);
+  const fs::path test_seq = seqs / SequenceName(FLAGS_demo_test_route);
+  const fs::path calib_run = out / "runs" / "calibration";
+  const fs::path test_run = out / "runs" / "test";
+  const fs::path kappa_yaml = out / "kappa.yaml";
+  if (FLAGS_demo_calibration_route == FLAGS_demo_test_route)
+    throw core::ConfigError("demo: calibrate and test on different routes (the paper's protocol)");
+  fs::create_directories(out);
+  std::cout << "threedro demo: calibrate kappa on the '" << FLAGS_demo_calibration_route
+            << "' route, apply it to the '" << FLAGS_demo_test_route
+            << "' route (simulated Boreas-RT, radar tilted 0.34 deg), outputs in " << out.string()
+            << "\n";
+
+  const std::string duration = std::to_string(FLAGS_demo_duration_s);
+  const std::string progress = FLAGS_progress ? "--progress=true" : "--progress=false";
+  const std::string threads = "--threads=" + std::to_string(std::max(1, FLAGS_threads));
+  RunStep(self, "simulate the calibration route",
+          {"simulate", "--out=" + calib_seq.string(), "--route=" + FLAGS_demo_calibration_route,
+           "--scene=suburbs", "--seed=" + std::to_string(FLAGS_seed), "--duration_s=" + duration,
+           "--overwrite", progress});
+  RunStep(self, "simulate the test route",
+          {"simulate", "--out=" + test_seq.string(), "--route=" + FLAGS_demo_test_route,
+           "--scene=suburbs", "--seed=" + std::to_string(FLAGS_seed + 1),
+           "--duration_s=" + duration, "--overwrite", progress});
+  RunStep(self, "DRO velocities on the calibration route",
+          {"run", "--sequence=" + calib_seq.string(), "--out=" + calib_run.string(), progress,
+           threads});
+  RunStep(self, "calibrate kappa on the calibration route",
+          {"calibrate-kappa",
+           "--velocities=" +
+               (calib_run / "velocities" / (calib_seq.filename().string() + ".csv")).string(),
+           "--gt=" + calib_seq.string(), "--out=" + kappa_yaml.string()});
+  RunStep(self, "3DRO on the test route with the calibrated kappa",
+          {"run", "--sequence=" + test_seq.string(), "--out=" + test_run.string(),
+           "--config=" + kappa_yaml.string(), progress, threads});
+  RunStep(self, "report",
+          {"report", "--runs=" + test_run.string(), "--out=" + (out / "report").string()});
+
+  const fs::path report_md = test_run / "report.md";
+  if (fs::exists(report_md)) {
+    std::cout << "\n== " << report_md.string() << "\n";
+    std::ifstream in(report_md);
+    std::cout << in.rdbuf();
+  }
+  const double minutes =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;
+  std::printf("\nthreedro demo finished in %.1f min. Outputs:\n", minutes);
+  std::cout << "  sequences:      " << seqs.string() << "\n"
+            << "  kappa:          " << kappa_yaml.string() << "\n"
+            << "  test run:       " << test_run.string()
+            << " (velocities/, odometry/, odometry_no_vz/, odometry_se2/, report.md)\n"
+            << "  paper tables:   " << (out / "report").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+THREEDRO_REGISTER_COMMAND("demo",
+                          "simulate two routes, calibrate kappa on one, run DRO and 3DRO on the "
+                          "other, print the report (the README's main job)",
+                          "[--out DIR] [--demo_duration_s S] [--seed N]",
+                          {"out", "demo_duration_s", "demo_calibration_route", "demo_test_route",
+                           "seed", "threads", "progress"},
+                          RunDemo);
+
+}  // namespace threedro::apps
