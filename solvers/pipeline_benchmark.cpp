@@ -1,0 +1,336 @@
+#include "solvers/pipeline_benchmark.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/eval/odometry_evaluation.hpp"
+#include "core/eval/velocity_metrics.hpp"
+#include "solvers/dro_pipeline.hpp"
+
+namespace threedro::solvers {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a) {
+  return std::chrono::duration<double>(Clock::now() - a).count();
+}
+
+StageTiming Summarise(const std::string& name, const std::vector<double>& seconds) {
+  StageTiming t;
+  t.name = name;
+  if (seconds.empty()) return t;
+  std::vector<double> ms(seconds.size());
+  for (size_t i = 0; i < seconds.size(); ++i) ms[i] = 1e3 * seconds[i];
+  t.median_ms = Quantile(ms, 0.5);
+  t.p99_ms = Quantile(ms, 0.99);
+  t.max_ms = *std::max_element(ms.begin(), ms.end());
+  double sum = 0.0;
+  for (double s : seconds) sum += s;
+  t.total_s = sum;
+  t.mean_ms = 1e3 * sum / seconds.size();
+  return t;
+}
+
+KittiFigures Kitti(const std::vector<core::GroundTruthPose>& gt,
+                   const std::vector<core::StampedPose>& pred, core::OdometryMode mode,
+                   const std::string& name) {
+  KittiFigures k;
+  try {
+    core::EvaluationOptions o;
+    o.mode = mode;
+    const core::SequenceEvaluation e = core::EvaluateSequence(gt, pred, o, name);
+    k.available = e.stats.num_segments > 0 && std::isfinite(e.stats.t_err_percent);
+    k.t_err_percent = e.stats.t_err_percent;
+    k.r_err_deg_per_m = e.stats.r_err_deg_per_m;
+    k.num_segments = e.stats.num_segments;
+    if (!k.available) k.note = "no KITTI segment fits (sequence shorter than 100 m)";
+  } catch (const core::DataError& e) {
+    k.note = e.what();
+  }
+  return k;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+// JSON has no NaN / Inf: such values become null.
+std::string JsonNumber(double x) {
+  if (!std::isfinite(x)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(10) << x;
+  return s.str();
+}
+
+void KittiJson(std::ostringstream& o, const std::string& key, const KittiFigures& k) {
+  o << "  " << JsonString(key) << ": {\"available\": " << (k.available ? "true" : "false")
+    << ", \"t_err_percent\": " << (k.available ? JsonNumber(k.t_err_percent) : "null")
+    << ", \"r_err_deg_per_m\": " << (k.available ? JsonNumber(k.r_err_deg_per_m) : "null")
+    << ", \"num_segments\": " << k.num_segments << ", \"note\": " << JsonString(k.note) << "},\n";
+}
+
+}  // namespace
+
+const StageTiming* PipelineBenchmarkResult::Stage(const std::string& name) const {
+  for (const auto& s : stages) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) {
+      std::istringstream s(line.substr(6));
+      double kb = 0.0;
+      if (s >> kb) return kb / 1024.0;
+    }
+  }
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // Linux: kilobytes
+}
+
+PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
+                                             const PipelineBenchmarkOptions& options) {
+  if (options.threads < 1) throw core::ConfigError("bench: --threads must be >= 1");
+  cv::setNumThreads(options.threads > 1 ? options.threads : 0);
+  PipelineBenchmarkResult out;
+  out.sequence = seq.name();
+  out.threads = options.threads;
+
+  DroConfig config = options.dro;
+  const bool has_gyro = seq.has_imu() && config.mode != DroMode::kDro;
+  const Eigen::Matrix3d C_radar_imu = seq.T_radar_imu().topLeftCorner<3, 3>();
+  DroPipeline dro(config, C_radar_imu, has_gyro);
+
+  size_t n = seq.num_scans();
+  if (options.max_scans > 0) n = std::min(n, options.max_scans);
+  std::vector<double> decode_s(n, 0.0);
+  std::vector<ScanResult> results;
+  results.reserve(n);
+  dro.SetCallback([&](const ScanResult& r) {
+    results.push_back(r);
+    results.back().yaw_rates.clear();  // not needed here; keeps memory flat
+  });
+
+  const auto t0 = Clock::now();
+  core::Time_us prev_first_us = 0;
+  for (size_t i = 0; i < n; ++i) {
+    auto t = Clock::now();
+    const core::RadarScan scan = seq.LoadScan(i);
+    decode_s[i] = Seconds(t);
+    std::vector<core::ImuSample> imu;
+    if (has_gyro) {
+      const core::Time_us from = i == 0 ? scan.azimuth_times_us.front() : prev_first_us;
+      imu = seq.ImuBetween(from, scan.azimuth_times_us.back());
+    }
+    prev_first_us = scan.azimuth_times_us.front();
+    dro.Process(scan, imu);
+  }
+  dro.Finish();
+  std::sort(results.begin(), results.end(),
+            [](const ScanResult& a, const ScanResult& b) { return a.index < b.index; });
+
+  std::vector<core::VelocityRecord> records;
+  std::vector<core::StampedPose> se2;
+  for (const auto& r : results) {
+    core::VelocityRecord v;
+    v.scan_us = r.stamp_us;
+    v.first_azimuth_us = r.first_azimuth_us;
+    v.last_azimuth_us = r.last_azimuth_us;
+    v.v_mps = Eigen::Vector3d(r.v_mps.x(), r.v_mps.y(), 0.0);
+    records.push_back(v);
+    // T_k_0 = inv(T_world_k) * T_world_0.
+    se2.push_back(
+        {r.stamp_us, (r.T_world_stamp.Inverse() * results.front().T_world_stamp).ToSE3()});
+  }
+
+  // SE(3) integration: one pass over the sequence.
+  auto t = Clock::now();
+  IntegrationResult se3;
+  bool have_se3 = false;
+  if (seq.has_imu() && !records.empty()) {
+    se3 = IntegratePoses(records, seq.imu(), RadarImuRotation(seq), options.integration);
+    have_se3 = true;
+  }
+  const double integrate_s = Seconds(t);
+  out.wall_s = Seconds(t0);
+  out.mode = DroModeName(dro.mode());
+  out.num_scans = results.size();
+  out.scans_per_second = out.wall_s > 0 ? out.num_scans / out.wall_s : 0.0;
+
+  const size_t m = results.size();
+  std::vector<double> pre(m), setup(m), solve(m), map(m), integ(m), total(m);
+  std::vector<double> iters(m);
+  for (size_t k = 0; k < m; ++k) {
+    const ScanResult& r = results[k];
+    pre[k] = r.times.preprocess_s;
+    setup[k] = r.times.setup_s;
+    solve[k] = r.times.solve_s;
+    map[k] = r.times.map_s;
+    integ[k] = m > 0 ? integrate_s / m : 0.0;
+    const double dec = r.index < decode_s.size() ? decode_s[r.index] : 0.0;
+    total[k] = dec + pre[k] + setup[k] + solve[k] + map[k] + integ[k];
+    iters[k] = r.solve.iterations;
+    out.iterations_max = std::max(out.iterations_max, r.solve.iterations);
+    out.num_degraded += r.degraded ? 1 : 0;
+  }
+  out.stages.push_back(Summarise("decode", decode_s));
+  out.stages.push_back(Summarise("preprocess", pre));
+  out.stages.push_back(Summarise("setup", setup));
+  out.stages.push_back(Summarise("solve", solve));
+  out.stages.push_back(Summarise("map", map));
+  out.stages.push_back(Summarise("integrate", integ));
+  out.stages.back().amortised = true;
+  out.stages.back().total_s = integrate_s;
+  out.stages.push_back(Summarise("total", total));
+  if (m > 0) {
+    double sum = 0.0;
+    for (double x : iters) sum += x;
+    out.iterations_mean = sum / m;
+    out.iterations_median = Quantile(iters, 0.5);
+  }
+  out.peak_rss_mb = PeakRssMb();
+
+  if (options.evaluate && seq.has_ground_truth() && m > 0) {
+    const auto& gt = seq.ground_truth();
+    out.se2 = Kitti(gt, se2, core::OdometryMode::kSE2, seq.name());
+    if (have_se3) {
+      out.se3 = Kitti(gt, se3.poses, core::OdometryMode::kSE3, seq.name());
+    } else {
+      out.se3.note = "no IMU: no SE(3) integration";
+    }
+    try {
+      const core::VelocityErrorStats v =
+          core::EvaluateVelocity(have_se3 ? se3.velocities : records, gt);
+      out.velocity_available = true;
+      out.velocity_rmse_mps = v.rmse_mps;
+      out.velocity_rmse_planar_mps = std::hypot(v.rmse_mps.x(), v.rmse_mps.y());
+      out.velocity_num_used = v.num_used;
+    } catch (const core::DataError& e) {
+      out.velocity_note = e.what();
+    }
+  } else {
+    const std::string why = options.evaluate ? "no ground truth" : "evaluation off";
+    out.se2.note = out.se3.note = out.velocity_note = why;
+  }
+  return out;
+}
+
+std::string PipelineBenchmarkJson(const PipelineBenchmarkResult& r) {
+  std::ostringstream o;
+  o << "{\n  \"sequence\": " << JsonString(r.sequence) << ",\n  \"mode\": " << JsonString(r.mode)
+    << ",\n  \"num_scans\": " << r.num_scans << ",\n  \"threads\": " << r.threads
+    << ",\n  \"wall_s\": " << JsonNumber(r.wall_s)
+    << ",\n  \"scans_per_second\": " << JsonNumber(r.scans_per_second) << ",\n  \"stages\": {\n";
+  for (size_t i = 0; i < r.stages.size(); ++i) {
+    const StageTiming& s = r.stages[i];
+    o << "    " << JsonString(s.name) << ": {\"median_ms\": " << JsonNumber(s.median_ms)
+      << ", \"p99_ms\": " << JsonNumber(s.p99_ms) << ", \"mean_ms\": " << JsonNumber(s.mean_ms)
+      << ", \"max_ms\": " << JsonNumber(s.max_ms) << ", \"total_s\": " << JsonNumber(s.total_s)
+      << ", \"amortised\": " << (s.amortised ? "true" : "false") << "}"
+      << (i + 1 < r.stages.size() ? "," : "") << "\n";
+  }
+  o << "  },\n  \"iterations\": {\"mean\": " << JsonNumber(r.iterations_mean)
+    << ", \"median\": " << JsonNumber(r.iterations_median) << ", \"max\": " << r.iterations_max
+    << "},\n  \"num_degraded\": " << r.num_degraded
+    << ",\n  \"peak_rss_mb\": " << JsonNumber(r.peak_rss_mb) << ",\n";
+  KittiJson(o, "se2", r.se2);
+  KittiJson(o, "se3", r.se3);
+  o << "  \"velocity\": {\"available\": " << (r.velocity_available ? "true" : "false");
+  if (r.velocity_available) {
+    o << ", \"rmse_mps\": [" << JsonNumber(r.velocity_rmse_mps.x()) << ", "
+      << JsonNumber(r.velocity_rmse_mps.y()) << ", " << JsonNumber(r.velocity_rmse_mps.z())
+      << "], \"rmse_planar_mps\": " << JsonNumber(r.velocity_rmse_planar_mps);
+  } else {
+    o << ", \"rmse_mps\": null, \"rmse_planar_mps\": null";
+  }
+  o << ", \"num_used\": " << r.velocity_num_used << ", \"note\": " << JsonString(r.velocity_note)
+    << "}\n}\n";
+  return o.str();
+}
+
+std::string PipelineBenchmarkText(const PipelineBenchmarkResult& r) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2);
+  o << r.sequence << ": " << r.num_scans << " scans, mode " << r.mode << ", " << r.threads
+    << " thread(s), " << r.wall_s << " s wall, " << r.scans_per_second << " scans/s\n";
+  o << "stage          median ms    p99 ms   mean ms\n";
+  for (const auto& s : r.stages) {
+    o << std::left << std::setw(12) << s.name << std::right << std::setw(12) << s.median_ms
+      << std::setw(10) << s.p99_ms << std::setw(10) << s.mean_ms
+      << (s.amortised ? "  (amortised)" : "") << "\n";
+  }
+  o << "ceres iterations per scan: mean " << r.iterations_mean << ", median " << r.iterations_median
+    << ", max " << r.iterations_max << "; degraded " << r.num_degraded << "\npeak RSS "
+    << r.peak_rss_mb << " MB\n";
+  o << std::setprecision(4);
+  for (const auto* k : {&r.se2, &r.se3}) {
+    o << (k == &r.se2 ? "SE(2)" : "SE(3)") << " KITTI: ";
+    if (k->available) {
+      o << k->t_err_percent << " %, " << k->r_err_deg_per_m << " deg/m (" << k->num_segments
+        << " segments)\n";
+    } else {
+      o << "n/a (" << k->note << ")\n";
+    }
+  }
+  o << "velocity RMSE: ";
+  if (r.velocity_available) {
+    o << "x " << r.velocity_rmse_mps.x() << ", y " << r.velocity_rmse_mps.y() << ", z "
+      << r.velocity_rmse_mps.z() << ", planar " << r.velocity_rmse_planar_mps << " m/s ("
+      << r.velocity_num_used << " scans)\n";
+  } else {
+    o << "n/a (" << r.velocity_note << ")\n";
+  }
+  return o.str();
+}
+
+}  // namespace threedro::solvers

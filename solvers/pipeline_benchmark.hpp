@@ -1,0 +1,88 @@
+// Whole-pipeline benchmark of one sequence (`threedro bench`): times every stage of every scan --
+// PNG decode, preprocessing, per-scan setup, solve, map update -- and the SE(3) integration, and
+// reports per-stage median / p99, throughput, solver iterations, peak memory and the accuracy
+// figures the speed work must not change (SE(2)/SE(3) KITTI errors, velocity RMSE).
+//
+// Usage:
+//   const core::Sequence seq = core::Sequence::Open(dir);
+//   PipelineBenchmarkResult r = RunPipelineBenchmark(seq, {});
+//   std::cout << PipelineBenchmarkText(r);
+//   core::WriteFileAtomic("bench.json", PipelineBenchmarkJson(r));
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/io/sequence.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/pose_integrator.hpp"
+
+namespace threedro::solvers {
+
+struct PipelineBenchmarkOptions {
+  DroConfig dro;                     // defaults: the paper's (Boreas-RT: dro-gd via mode auto)
+  PoseIntegratorConfig integration;  // the SE(3) stage
+  size_t max_scans = 0;              // 0: every scan
+  int threads = 1;                   // worker threads the pipeline may use
+  bool evaluate = true;              // accuracy figures when the sequence has ground truth
+};
+
+// Per-scan time of one stage, in milliseconds.
+struct StageTiming {
+  std::string name;
+  double median_ms = 0.0;
+  double p99_ms = 0.0;
+  double mean_ms = 0.0;
+  double max_ms = 0.0;
+  double total_s = 0.0;
+  // The stage runs once per sequence (SE(3) integration); its per-scan figures are total / scans.
+  bool amortised = false;
+};
+
+struct KittiFigures {
+  bool available = false;
+  double t_err_percent = 0.0;
+  double r_err_deg_per_m = 0.0;
+  int num_segments = 0;
+  std::string note;  // why not available
+};
+
+struct PipelineBenchmarkResult {
+  std::string sequence;
+  std::string mode;  // resolved DRO mode
+  size_t num_scans = 0;
+  int threads = 1;
+  // decode, preprocess, setup, solve, map, integrate, total (the sum per scan).
+  std::vector<StageTiming> stages;
+  double wall_s = 0.0;  // whole loop incl. integration
+  double scans_per_second = 0.0;
+  double iterations_mean = 0.0;
+  double iterations_median = 0.0;
+  int iterations_max = 0;
+  int num_degraded = 0;
+  double peak_rss_mb = 0.0;  // process high-water mark (VmHWM)
+  KittiFigures se2, se3;
+  bool velocity_available = false;
+  Eigen::Vector3d velocity_rmse_mps = Eigen::Vector3d::Zero();  // radar x, y, z
+  double velocity_rmse_planar_mps = 0.0;                        // sqrt(rmse_x^2 + rmse_y^2)
+  int velocity_num_used = 0;
+  std::string velocity_note;
+
+  const StageTiming* Stage(const std::string& name) const;
+};
+
+// Median (and p-quantile) of a sample, by linear interpolation between order statistics.
+double Quantile(std::vector<double> values, double q);
+
+// Peak resident set size of this process in MB (VmHWM, else getrusage's ru_maxrss).
+double PeakRssMb();
+
+// Runs the pipeline over the sequence. Throws what the pipeline throws (DataError, ConfigError).
+PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& sequence,
+                                             const PipelineBenchmarkOptions& options);
+
+std::string PipelineBenchmarkJson(const PipelineBenchmarkResult& result);
+std::string PipelineBenchmarkText(const PipelineBenchmarkResult& result);
+
+}  // namespace threedro::solvers

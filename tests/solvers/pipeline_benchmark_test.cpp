@@ -1,0 +1,116 @@
+#include "solvers/pipeline_benchmark.hpp"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+
+#include "core/io/sequence.hpp"
+#include "core/sim/simulator.hpp"
+#include "test_support.hpp"
+
+namespace threedro {
+namespace {
+
+TEST(Quantile, InterpolatesOrderStatistics) {
+  EXPECT_DOUBLE_EQ(solvers::Quantile({3.0, 1.0, 2.0}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(solvers::Quantile({1.0, 2.0, 3.0, 4.0}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(solvers::Quantile({1.0, 2.0, 3.0, 4.0}, 1.0), 4.0);
+  EXPECT_NEAR(solvers::Quantile({0.0, 10.0}, 0.99), 9.9, 1e-12);
+  EXPECT_TRUE(std::isnan(solvers::Quantile({}, 0.5)));
+}
+
+TEST(PeakRss, IsPositive) { EXPECT_GT(solvers::PeakRssMb(), 1.0); }
+
+class PipelineBenchmarkTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tmp_ = new testing::TempDir();
+    core::sim::SimulatorConfig sc;
+    sc.route = "straight";
+    sc.scene = "suburbs";
+    sc.duration_s = 3.0;
+    dir_ = (tmp_->path() / "boreas-2025-01-01-00-00").string();
+    core::sim::SimulateSequence(sc, dir_);
+  }
+  static void TearDownTestSuite() { delete tmp_; }
+  static testing::TempDir* tmp_;
+  static std::string dir_;
+};
+testing::TempDir* PipelineBenchmarkTest::tmp_ = nullptr;
+std::string PipelineBenchmarkTest::dir_;
+
+TEST_F(PipelineBenchmarkTest, ReportsEveryFieldAndTheJsonParses) {
+  const core::Sequence seq = core::Sequence::Open(dir_);
+  ASSERT_GE(seq.num_scans(), 8u);
+  solvers::PipelineBenchmarkOptions opt;
+  const solvers::PipelineBenchmarkResult r = solvers::RunPipelineBenchmark(seq, opt);
+  EXPECT_EQ(r.sequence, seq.name());
+  EXPECT_EQ(r.mode, "dro-gd");  // auto on a Boreas-RT (two-chirp) sequence with a gyro
+  EXPECT_EQ(r.num_scans, seq.num_scans());
+  EXPECT_GT(r.scans_per_second, 0.0);
+  EXPECT_GT(r.wall_s, 0.0);
+  double sum_of_means = 0.0;
+  for (const char* name : {"decode", "preprocess", "setup", "solve", "map", "integrate", "total"}) {
+    const solvers::StageTiming* s = r.Stage(name);
+    ASSERT_NE(s, nullptr) << name;
+    EXPECT_TRUE(std::isfinite(s->median_ms)) << name;
+    EXPECT_GE(s->median_ms, 0.0) << name;
+    EXPECT_GE(s->p99_ms, s->median_ms) << name;
+    EXPECT_GE(s->max_ms, s->p99_ms) << name;
+    if (std::string(name) != "total") sum_of_means += s->mean_ms;
+  }
+  EXPECT_NEAR(r.Stage("total")->mean_ms, sum_of_means, 1e-6 * sum_of_means);
+  EXPECT_TRUE(r.Stage("integrate")->amortised);
+  EXPECT_GT(r.Stage("solve")->median_ms, 0.0);
+  EXPECT_GT(r.Stage("map")->median_ms, 0.0);
+  EXPECT_GT(r.iterations_mean, 0.0);
+  EXPECT_GE(r.iterations_max, r.iterations_median);
+  EXPECT_GT(r.peak_rss_mb, 10.0);  // a 3001^2 float map alone is 36 MB
+  // The simulator writes ground truth: velocity accuracy is always available; the KITTI figures
+  // only with a 100 m segment, else with a reason.
+  ASSERT_TRUE(r.velocity_available) << r.velocity_note;
+  EXPECT_EQ(r.velocity_num_used, static_cast<int>(r.num_scans));
+  EXPECT_LT(r.velocity_rmse_planar_mps, 0.5);
+  for (const auto* k : {&r.se2, &r.se3}) {
+    if (k->available) {
+      EXPECT_GT(k->num_segments, 0);
+      EXPECT_TRUE(std::isfinite(k->t_err_percent));
+    } else {
+      EXPECT_FALSE(k->note.empty());
+    }
+  }
+
+  const YAML::Node j = YAML::Load(solvers::PipelineBenchmarkJson(r));
+  EXPECT_EQ(j["sequence"].as<std::string>(), r.sequence);
+  EXPECT_EQ(j["num_scans"].as<size_t>(), r.num_scans);
+  EXPECT_EQ(j["threads"].as<int>(), 1);
+  EXPECT_NEAR(j["stages"]["map"]["median_ms"].as<double>(), r.Stage("map")->median_ms,
+              1e-6 * r.Stage("map")->median_ms + 1e-9);
+  EXPECT_NEAR(j["stages"]["total"]["p99_ms"].as<double>(), r.Stage("total")->p99_ms,
+              1e-6 * r.Stage("total")->p99_ms);
+  EXPECT_TRUE(j["stages"]["integrate"]["amortised"].as<bool>());
+  EXPECT_NEAR(j["iterations"]["mean"].as<double>(), r.iterations_mean, 1e-9);
+  EXPECT_NEAR(j["peak_rss_mb"].as<double>(), r.peak_rss_mb, 1e-6 * r.peak_rss_mb);
+  EXPECT_EQ(j["se2"]["available"].as<bool>(), r.se2.available);
+  EXPECT_EQ(j["se3"]["available"].as<bool>(), r.se3.available);
+  ASSERT_TRUE(j["velocity"]["rmse_mps"].IsSequence());
+  EXPECT_NEAR(j["velocity"]["rmse_mps"][0].as<double>(), r.velocity_rmse_mps.x(), 1e-9);
+  EXPECT_NEAR(j["velocity"]["rmse_planar_mps"].as<double>(), r.velocity_rmse_planar_mps, 1e-9);
+}
+
+TEST_F(PipelineBenchmarkTest, HonoursTheScanLimit) {
+  const core::Sequence seq = core::Sequence::Open(dir_);
+  solvers::PipelineBenchmarkOptions opt;
+  opt.max_scans = 4;
+  opt.evaluate = false;
+  const solvers::PipelineBenchmarkResult r = solvers::RunPipelineBenchmark(seq, opt);
+  EXPECT_EQ(r.num_scans, 4u);
+  EXPECT_FALSE(r.velocity_available);
+  EXPECT_FALSE(r.se2.available);
+  const YAML::Node j = YAML::Load(solvers::PipelineBenchmarkJson(r));
+  EXPECT_TRUE(j["velocity"]["rmse_mps"].IsNull());
+}
+
+}  // namespace
+}  // namespace threedro
