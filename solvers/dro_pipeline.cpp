@@ -77,7 +77,7 @@ core::Pose2 DroPipeline::RelativePose(const Scan& s, core::Time_us t1_us) const 
 void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw,
                           const std::vector<core::ImuSample>& imu) {
   auto t = std::chrono::steady_clock::now();
-  s->pre = core::Preprocess(raw, config_.preprocess);
+  core::Preprocess(raw, config_.preprocess, &s->pre);  // into the recycled buffers (Process)
   s->result.times.preprocess_s = Seconds(t);
   if (mode_ == DroMode::kAuto) mode_ = s->pre.has_doppler ? DroMode::kDroGD : DroMode::kDroG;
   if (mode_ == DroMode::kDroG && !has_gyro_) {
@@ -324,6 +324,13 @@ void DroPipeline::Emit(Scan* s) {
 
 void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
+  if (prev_) {
+    // Recycle the previous scan's images: it only keeps its times, gyro and state from here on,
+    // and fresh 11 MB images cost more in allocation and first touch than the preprocessing.
+    std::swap(s->pre.image, prev_->pre.image);
+    std::swap(s->pre.up, prev_->pre.up);
+    std::swap(s->pre.down, prev_->pre.down);
+  }
   Prepare(s.get(), raw, imu);
   const Eigen::Vector3d seed = prev_ ? prev_->x
                                      : Eigen::Vector3d(config_.initial_velocity_mps.x(),

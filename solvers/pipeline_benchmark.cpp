@@ -147,6 +147,7 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   out.threads = options.threads;
 
   DroConfig config = options.dro;
+  config.local_map.threads = options.threads;
   const bool has_gyro = seq.has_imu() && config.mode != DroMode::kDro;
   const Eigen::Matrix3d C_radar_imu = seq.T_radar_imu().topLeftCorner<3, 3>();
   DroPipeline dro(config, C_radar_imu, has_gyro);

@@ -1,11 +1,63 @@
 #include "core/radar/local_map.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <thread>
 
 namespace threedro::core {
+namespace {
+
+// atan2 to within 2e-8 rad (libm's atan2 was a quarter of the map update): reduction to
+// |t| <= tan(pi / 8), where the odd Taylor series to t^15 leaves an error below t^17 / 17.
+inline double FastAtan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.0) return 0.0;
+  double t = mn / mx;
+  double base = 0.0;
+  if (t > 0.41421356237309503) {
+    t = (t - 1.0) / (t + 1.0);
+    base = M_PI / 4.0;
+  }
+  const double t2 = t * t;
+  const double poly =
+      1.0 +
+      t2 * (-1.0 / 3 +
+            t2 * (1.0 / 5 +
+                  t2 * (-1.0 / 7 +
+                        t2 * (1.0 / 9 + t2 * (-1.0 / 11 + t2 * (1.0 / 13 + t2 * (-1.0 / 15)))))));
+  double angle = base + t * poly;
+  if (ay > ax) angle = M_PI / 2.0 - angle;
+  if (x < 0.0) angle = M_PI - angle;
+  return y < 0.0 ? -angle : angle;
+}
+
+void ShiftInPlace(cv::Mat* m, int dr, int dc) {
+  const int n = m->rows;
+  const int c0 = std::max(0, -dc), c1 = std::min(n, n - dc);
+  auto row = [&](int r) {
+    float* dst = m->ptr<float>(r);
+    const int src_r = r + dr;
+    if (src_r < 0 || src_r >= n || c1 <= c0) {
+      std::fill(dst, dst + n, 0.0f);
+      return;
+    }
+    std::memmove(dst + c0, m->ptr<float>(src_r) + c0 + dc, sizeof(float) * (c1 - c0));
+    std::fill(dst, dst + c0, 0.0f);
+    std::fill(dst + c1, dst + n, 0.0f);
+  };
+  if (dr >= 0) {
+    for (int r = 0; r < n; ++r) row(r);
+  } else {
+    for (int r = n - 1; r >= 0; --r) row(r);
+  }
+}
+
+}  // namespace
 
 LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
   if (!(config.resolution_m > 0) || !(config.max_range_m > config.resolution_m) ||
@@ -39,18 +91,9 @@ bool LocalMap::Recentre(const Eigen::Vector2d& p) {
   if (std::max(std::abs(off.x()), std::abs(off.y())) <= config_.recentre_margin_m) return false;
   const int dr = static_cast<int>(std::lround((new_ox - origin_x_m_) / res));
   const int dc = static_cast<int>(std::lround((new_oy - origin_y_m_) / res));
-  const int n = raw_.rows;
-  for (cv::Mat* m : {&raw_, &blurred_}) {
-    cv::Mat shifted = cv::Mat::zeros(n, n, CV_32F);
-    // new(r, c) = old(r + dr, c + dc)
-    const int r0 = std::max(0, -dr), r1 = std::min(n, n - dr);
-    const int c0 = std::max(0, -dc), c1 = std::min(n, n - dc);
-    if (r1 > r0 && c1 > c0) {
-      (*m)(cv::Range(r0 + dr, r1 + dr), cv::Range(c0 + dc, c1 + dc))
-          .copyTo(shifted(cv::Range(r0, r1), cv::Range(c0, c1)));
-    }
-    *m = shifted;
-  }
+  // In place (no 36 MB allocation and first touch per grid): new(r, c) = old(r + dr, c + dc), rows
+  // visited in the order that reads each source row before it is overwritten.
+  for (cv::Mat* m : {&raw_, &blurred_}) ShiftInPlace(m, dr, dc);
   origin_x_m_ = new_ox;
   origin_y_m_ = new_oy;
   return true;
@@ -125,45 +168,80 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     }
   }
 
-  for (int r = row_lo; r <= row_hi; ++r) {
-    float* out = raw_.ptr<float>(r);
-    const double x = origin_x_m_ + r * res;
-    const unsigned char* sup = support.data() + static_cast<size_t>((r - row_lo) / kBlock) * mb;
-    for (int c = col_lo; c <= col_hi; ++c) {
-      const Eigen::Vector2d p(x, origin_y_m_ + c * res);
-      const Eigen::Vector2d d = p - pc;
-      const double d2 = d.squaredNorm();
-      if (d2 < r_min2 || d2 > r_max2) continue;
-      if (!sup[(c - col_lo) / kBlock]) {
-        out[c] *= (1.0f - a);
-        continue;
+  // The rows of the grid are independent: blocks of rows go to the worker threads.
+  const double ccw00 = C_c_w(0, 0), ccw01 = C_c_w(0, 1), ccw10 = C_c_w(1, 0), ccw11 = C_c_w(1, 1);
+  const double az0 = scan.azimuth0_rad;
+  const double inv_az_step = 1.0 / az_step;
+  const bool has_shift = !scan.range_shift_m.empty();
+  auto update_rows = [&](int r_begin, int r_end) {
+    for (int r = r_begin; r < r_end; ++r) {
+      float* out = raw_.ptr<float>(r);
+      const double x = origin_x_m_ + r * res;
+      const double dx = x - pc.x();
+      const double dx2 = dx * dx;
+      if (dx2 > r_max2) continue;
+      // Columns of the chord of the outer circle (one cell of slack; the exact test is below).
+      const double half_m = std::sqrt(r_max2 - dx2);
+      const int c_a =
+          std::max(col_lo, static_cast<int>(std::floor((pc.y() - half_m - origin_y_m_) / res)) - 1);
+      const int c_b =
+          std::min(col_hi, static_cast<int>(std::ceil((pc.y() + half_m - origin_y_m_) / res)) + 1);
+      const unsigned char* sup = support.data() + static_cast<size_t>((r - row_lo) / kBlock) * mb;
+      for (int c = c_a; c <= c_b; ++c) {
+        const double y = origin_y_m_ + c * res;
+        const double dy = y - pc.y();
+        const double d2 = dx2 + dy * dy;
+        if (d2 < r_min2 || d2 > r_max2) continue;
+        if (!sup[(c - col_lo) / kBlock]) {
+          out[c] *= (1.0f - a);
+          continue;
+        }
+        // The row this cell's azimuth falls on (in the centre frame), then the exact polar
+        // coordinates in that row's sensor frame.
+        const double dcx = ccw00 * dx + ccw01 * dy, dcy = ccw10 * dx + ccw11 * dy;
+        const double fi = (FastAtan2(dcy, dcx) - az0) * inv_az_step;
+        int i = static_cast<int>(std::floor(fi + 0.5)) % M;
+        if (i < 0) i += M;
+        const Eigen::Matrix2d& C = C_s_w[i];
+        const double sx = C(0, 0) * x + C(0, 1) * y + r_s_w[i].x();
+        const double sy = C(1, 0) * x + C(1, 1) * y + r_s_w[i].y();
+        const double range = std::sqrt(sx * sx + sy * sy);
+        double frow = (FastAtan2(sy, sx) - az0) * inv_az_step;
+        frow -= M * std::floor(frow / M);  // [0, M)
+        const double shift = has_shift ? scan.range_shift_m[i] : 0.0;
+        const double fbin = (range + shift - scan.range_offset_m) * inv_res_bins;
+        float sample = 0.0f;
+        if (fbin >= 0.0 && fbin < B - 1) {
+          const int i0 = std::min(static_cast<int>(frow), M - 1);
+          const int i1 = (i0 + 1) % M;  // wrap: the last row meets the first
+          const int b0 = static_cast<int>(fbin);
+          const float fr = static_cast<float>(frow - i0), fb = static_cast<float>(fbin - b0);
+          const float* p0 = img + static_cast<size_t>(i0) * B + b0;
+          const float* p1 = img + static_cast<size_t>(i1) * B + b0;
+          const float v0 = p0[0] + fb * (p0[1] - p0[0]);
+          const float v1 = p1[0] + fb * (p1[1] - p1[0]);
+          sample = v0 + fr * (v1 - v0);
+        }
+        out[c] = (1.0f - a) * out[c] + a * sample;
       }
-      // The row this cell's azimuth falls on (in the centre frame), then the exact polar
-      // coordinates in that row's sensor frame.
-      const Eigen::Vector2d dc_ = C_c_w * d;
-      double fi = (std::atan2(dc_.y(), dc_.x()) - scan.azimuth0_rad) / az_step;
-      int i = static_cast<int>(std::lround(fi)) % M;
-      if (i < 0) i += M;
-      const Eigen::Vector2d s = C_s_w[i] * p + r_s_w[i];
-      const double range = s.norm();
-      double frow = (std::atan2(s.y(), s.x()) - scan.azimuth0_rad) / az_step;
-      frow -= M * std::floor(frow / M);  // [0, M)
-      const double shift = scan.range_shift_m.empty() ? 0.0 : scan.range_shift_m[i];
-      const double fbin = (range + shift - scan.range_offset_m) * inv_res_bins;
-      float sample = 0.0f;
-      if (fbin >= 0.0 && fbin < B - 1) {
-        const int i0 = std::min(static_cast<int>(frow), M - 1);
-        const int i1 = (i0 + 1) % M;  // wrap: the last row meets the first
-        const int b0 = static_cast<int>(fbin);
-        const float fr = static_cast<float>(frow - i0), fb = static_cast<float>(fbin - b0);
-        const float* p0 = img + static_cast<size_t>(i0) * B + b0;
-        const float* p1 = img + static_cast<size_t>(i1) * B + b0;
-        const float v0 = p0[0] + fb * (p0[1] - p0[0]);
-        const float v1 = p1[0] + fb * (p1[1] - p1[0]);
-        sample = v0 + fr * (v1 - v0);
-      }
-      out[c] = (1.0f - a) * out[c] + a * sample;
     }
+  };
+  const int threads = std::max(1, config_.threads);
+  if (threads == 1) {
+    update_rows(row_lo, row_hi + 1);
+  } else {
+    // Interleaved chunks balance the uneven support.
+    constexpr int kChunk = 32;
+    std::atomic<int> next(row_lo);
+    auto worker = [&] {
+      for (int r0 = next.fetch_add(kChunk); r0 <= row_hi; r0 = next.fetch_add(kChunk)) {
+        update_rows(r0, std::min(row_hi + 1, r0 + kChunk));
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
   }
   ++num_updates_;
 

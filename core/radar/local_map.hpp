@@ -27,6 +27,7 @@ struct LocalMapConfig {
   // direct max_range + 10 m: the same estimates for a third of the work.
   double update_range_m = 0.0;
   double recentre_margin_m = 10.0;  // shift the grid when the sensor is this far off its centre
+  int threads = 1;                  // worker threads of Update (rows of the grid are independent)
 };
 
 // One scan placed in the world for a map update.

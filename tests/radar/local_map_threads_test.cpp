@@ -1,0 +1,46 @@
+// The threaded map update must give exactly the single-threaded grid (rows are independent).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/radar/local_map.hpp"
+
+namespace threedro::core {
+namespace {
+
+TEST(LocalMapThreads, SameGridAsOneThreadThroughUpdatesAndRecentres) {
+  constexpr int kRows = 400, kBins = 1500;
+  MatrixXfRow image = MatrixXfRow::Zero(kRows, kBins);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int k = 0; k < 3000; ++k) image(rng() % kRows, rng() % kBins) = u(rng);
+  LocalMapConfig c;
+  c.max_range_m = 60.0;
+  c.recentre_margin_m = 2.0;
+  LocalMapConfig c2 = c;
+  c2.threads = 2;
+  LocalMap one(c), two(c2);
+  for (int step = 0; step < 4; ++step) {
+    PlacedScan s;
+    s.image = &image;
+    s.resolution_m = 0.0438;
+    s.azimuth0_rad = 0.01 * step;
+    for (int i = 0; i < kRows; ++i) {
+      // Moving and turning during the scan; 3 m (beyond the margin: a recentre) per step.
+      Pose2 T;
+      T.yaw_rad = 0.1 * step + 1e-4 * i;
+      T.r_m = Eigen::Vector2d(3.0 * step + 0.002 * i, -1.5 * step);
+      s.T_world_sensor.push_back(T);
+    }
+    s.range_shift_m.assign(kRows, 0.2);
+    one.Update(s, s.T_world_sensor[kRows / 2]);
+    two.Update(s, s.T_world_sensor[kRows / 2]);
+  }
+  ASSERT_EQ(one.origin_m(), two.origin_m());
+  EXPECT_EQ(cv::norm(one.raw(), two.raw(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(one.blurred(), two.blurred(), cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(one.raw(), cv::NORM_INF), 0.1);  // the scans did land in the map
+}
+
+}  // namespace
+}  // namespace threedro::core
