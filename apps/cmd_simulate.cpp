@@ -13,7 +13,7 @@
 
 DEFINE_string(trajectory, "", "simulate: a real Boreas applanix/radar_poses.csv to drive along");
 DEFINE_string(route, "loop",
-              "simulate: built-in route when no --trajectory: loop, hills, straight, circle");
+              "simulate: built-in route when no --trajectory: loop, hills, tour (380 s), straight, circle");
 DEFINE_string(scene, "suburbs", "simulate: suburbs, urban, forest, tunnel, skyway, freeway, empty");
 DEFINE_double(start_s, 0.0, "simulate: start this many seconds into the trajectory / route");
 DEFINE_double(duration_s, 0.0, "simulate: seconds to simulate (0: all)");

@@ -31,6 +31,10 @@ threedro_add_test_suite(test_dro dro DEPS threedro_solvers threedro_sim threedro
 threedro_add_test_suite(test_threedro threedro DEPS threedro_solvers threedro_sim threedro_eval)
 # End-to-end tests drive the built binary.
 threedro_add_test_suite(test_apps apps DEPS threedro_solvers threedro_sim threedro_eval)
+if(TARGET test_threedro)
+  add_dependencies(test_threedro threedro)
+  target_compile_definitions(test_threedro PRIVATE THREEDRO_BIN="$<TARGET_FILE:threedro>")
+endif()
 if(TARGET test_apps)
   add_dependencies(test_apps threedro)
   target_compile_definitions(test_apps PRIVATE THREEDRO_BIN="$<TARGET_FILE:threedro>")

@@ -8,7 +8,7 @@
 
 namespace threedro::core::sim {
 
-std::vector<std::string> RouteNames() { return {"loop", "hills", "straight", "circle"}; }
+std::vector<std::string> RouteNames() { return {"loop", "hills", "tour", "straight", "circle"}; }
 
 std::vector<RouteSegment> MakeRoute(const std::string& name) {
   // {duration_s, speed_mps, curvature_1pm, grade}. Grade is a function of time, so around a
@@ -26,9 +26,18 @@ std::vector<RouteSegment> MakeRoute(const std::string& name) {
             {6, 6, 0, -0.09},      {12, 14, 0, 0.05}, {10, 15, 0.015, -0.06}, {10, 12, 0, 0.07},
             {8, 0, 0, 0}};
   }
+  if (name == "tour") {
+    // Over 300 s for the 3DRO ranking: the loop, the hills and the loop again, each from rest.
+    std::vector<RouteSegment> tour = MakeRoute("loop");
+    for (const char* part : {"hills", "loop"}) {
+      const std::vector<RouteSegment> more = MakeRoute(part);
+      tour.insert(tour.end(), more.begin(), more.end());
+    }
+    return tour;
+  }
   if (name == "straight") return {{200, 10, 0, 0}};
   if (name == "circle") return {{200, 8, 1.0 / 30.0, 0}};
-  throw ConfigError("unknown route '" + name + "' (known: loop, hills, straight, circle)");
+  throw ConfigError("unknown route '" + name + "' (known: loop, hills, tour, straight, circle)");
 }
 
 double RouteDuration_s(const std::vector<RouteSegment>& route) {

@@ -24,7 +24,7 @@ namespace threedro::core::sim {
 struct SimulatorConfig {
   // Motion: a real Boreas radar_poses.csv (its radar frame is the real mount), else a route.
   std::string trajectory_csv;
-  std::string route = "loop";  // loop, hills, straight, circle
+  std::string route = "loop";  // loop, hills, tour, straight, circle
   double start_s = 0.0;        // offset into the trajectory / route
   double duration_s = 0.0;     // <= 0: as long as the trajectory / route allows
   // Extra nose-up pitch of the radar [deg]; NaN: 0.34 for routes, 0 for real trajectories.
