@@ -13,7 +13,7 @@
 namespace threedro::solvers {
 namespace {
 
-int Run(const std::string& args) {
+int RunThreedro(const std::string& args) {
   const std::string cmd = std::string(THREEDRO_BIN) + " " + args + " --progress=false";
   return std::system(cmd.c_str());
 }
@@ -22,9 +22,9 @@ TEST(RouteRankingTest, ThreeDroBeatsNoVzBeatsDroInSe3OnTour) {
   testing::TempDir tmp;
   const std::string seq = (tmp.path() / "boreas-sim-tour").string();
   const std::string out = (tmp.path() / "run").string();
-  ASSERT_EQ(Run("simulate --route=tour --duration_s=300 --seed=5 --out=" + seq), 0);
+  ASSERT_EQ(RunThreedro("simulate --route=tour --duration_s=300 --seed=5 --out=" + seq), 0);
   // Default configuration: kappa = 5.9e-3, the paper's value (sin a cos a of 0.34 deg).
-  ASSERT_EQ(Run("run --sequence=" + seq + " --out=" + out), 0);
+  ASSERT_EQ(RunThreedro("run --sequence=" + seq + " --out=" + out), 0);
   std::map<std::string, double> t_se3;
   for (const MetricsRow& r : ReadMetricsCsv(out + "/metrics.csv")) {
     if (r.mode == "se3") t_se3[r.variant] = r.a;
