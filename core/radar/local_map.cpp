@@ -11,31 +11,6 @@
 namespace threedro::core {
 namespace {
 
-// atan2 to within 2e-8 rad (libm's atan2 was a quarter of the map update): reduction to
-// |t| <= tan(pi / 8), where the odd Taylor series to t^15 leaves an error below t^17 / 17.
-inline double FastAtan2(double y, double x) {
-  const double ax = std::abs(x), ay = std::abs(y);
-  const double mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (mx == 0.0) return 0.0;
-  double t = mn / mx;
-  double base = 0.0;
-  if (t > 0.41421356237309503) {
-    t = (t - 1.0) / (t + 1.0);
-    base = M_PI / 4.0;
-  }
-  const double t2 = t * t;
-  const double poly =
-      1.0 +
-      t2 * (-1.0 / 3 +
-            t2 * (1.0 / 5 +
-                  t2 * (-1.0 / 7 +
-                        t2 * (1.0 / 9 + t2 * (-1.0 / 11 + t2 * (1.0 / 13 + t2 * (-1.0 / 15)))))));
-  double angle = base + t * poly;
-  if (ay > ax) angle = M_PI / 2.0 - angle;
-  if (x < 0.0) angle = M_PI - angle;
-  return y < 0.0 ? -angle : angle;
-}
-
 void ShiftInPlace(cv::Mat* m, int dr, int dc) {
   const int n = m->rows;
   const int c0 = std::max(0, -dc), c1 = std::min(n, n - dc);
@@ -199,14 +174,14 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
         // The row this cell's azimuth falls on (in the centre frame), then the exact polar
         // coordinates in that row's sensor frame.
         const double dcx = ccw00 * dx + ccw01 * dy, dcy = ccw10 * dx + ccw11 * dy;
-        const double fi = (FastAtan2(dcy, dcx) - az0) * inv_az_step;
+        const double fi = (std::atan2(dcy, dcx) - az0) * inv_az_step;
         int i = static_cast<int>(std::floor(fi + 0.5)) % M;
         if (i < 0) i += M;
         const Eigen::Matrix2d& C = C_s_w[i];
         const double sx = C(0, 0) * x + C(0, 1) * y + r_s_w[i].x();
         const double sy = C(1, 0) * x + C(1, 1) * y + r_s_w[i].y();
         const double range = std::sqrt(sx * sx + sy * sy);
-        double frow = (FastAtan2(sy, sx) - az0) * inv_az_step;
+        double frow = (std::atan2(sy, sx) - az0) * inv_az_step;
         frow -= M * std::floor(frow / M);  // [0, M)
         const double shift = has_shift ? scan.range_shift_m[i] : 0.0;
         const double fbin = (range + shift - scan.range_offset_m) * inv_res_bins;
