@@ -66,7 +66,8 @@ Fixture& F() {
 }
 
 void BM_PngDecode(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(F().seq->LoadScan(0));
+  const core::Sequence& seq = *F().seq;  // set up outside the timed loop
+  for (auto _ : state) benchmark::DoNotOptimize(seq.LoadScan(0));
 }
 BENCHMARK(BM_PngDecode)->Unit(benchmark::kMillisecond);
 
