@@ -168,6 +168,16 @@ SimulationSummary SimulateSequence(const SimulatorConfig& config, const std::str
     WriteCalibTxt((tmp / "calib" / "T_radar_lidar.txt").string(), cal.T_radar_lidar);
     WriteCalibTxt((tmp / "calib" / "T_applanix_lidar.txt").string(), cal.T_applanix_lidar);
     WriteCalibTxt((tmp / "calib" / "T_applanix_dmu.txt").string(), cal.T_applanix_dmu);
+    // No camera is simulated, but the devkit's Calib refuses a folder without these two files:
+    // a nominal forward-looking camera 0.3 m ahead of and below the lidar (x right, y down,
+    // z forward) with Boreas-like intrinsics, so pyboreas opens the sequence like a real one.
+    Matrix4d T_camera_lidar = Matrix4d::Identity();
+    T_camera_lidar.topLeftCorner<3, 3>() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+    T_camera_lidar.topRightCorner<3, 1>() =
+        -T_camera_lidar.topLeftCorner<3, 3>() * Eigen::Vector3d(0.3, 0.0, -0.3);
+    WriteCalibTxt((tmp / "calib" / "T_camera_lidar.txt").string(), T_camera_lidar);
+    WriteFileAtomic((tmp / "calib" / "P_camera.txt").string(),
+                    "1200 0 1224 0\n0 1200 1024 0\n0 0 1 0\n");
 
     // Radar scans, in parallel; each scan's noise depends only on (seed, scan time).
     const auto start = std::chrono::steady_clock::now();
