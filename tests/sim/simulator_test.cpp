@@ -130,7 +130,7 @@ TEST(Simulator, SameSeedSameBytesOtherSeedOtherBytes) {
     if (rel.parent_path() == "radar" && ReadAll(e.path()) != ReadAll(c / rel)) any_differs = true;
     ++files;
   }
-  EXPECT_EQ(files, 3u + 5u);
+  EXPECT_EQ(files, 3u + 5u + 2u);  // 3 scans, imu, poses, 3 calib + 2 camera files
   EXPECT_TRUE(any_differs);
 }
 
