@@ -4,9 +4,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "apps/command.hpp"
@@ -18,11 +20,15 @@
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
 #include "solvers/pose_integrator.hpp"
+#include "solvers/run_faults.hpp"
 #include "solvers/run_report.hpp"
 
 DEFINE_string(dro_loss, "", "run: direct objective (dro_cubic, linear, ls_huber, ls_cauchy)");
 DEFINE_string(dro_solver, "", "run: lbfgs or gradient_ascent");
 DEFINE_int32(dro_max_scans, 0, "run: process at most this many scans (0: all)");
+DEFINE_string(corrupt_scan, "",
+              "run: an unreadable scan is skipped (skip, the default) or fails the run (fail); "
+              "overrides the config's corrupt_scan");
 
 namespace threedro::apps {
 namespace {
@@ -46,9 +52,15 @@ int RunDro() {
   }
   solvers::DroConfig config;
   solvers::PoseIntegratorConfig se3_config;
+  solvers::RunFaultsConfig faults;
   if (!FLAGS_config.empty()) {
     config = solvers::LoadDroConfig(FLAGS_config);
-    se3_config = solvers::PoseIntegratorConfigFromYaml(YAML::LoadFile(FLAGS_config));
+    const YAML::Node root = YAML::LoadFile(FLAGS_config);
+    se3_config = solvers::PoseIntegratorConfigFromYaml(root);
+    faults = solvers::RunFaultsConfigFromYaml(root, FLAGS_config);
+  }
+  if (!FLAGS_corrupt_scan.empty()) {
+    faults.corrupt_scan = solvers::ParseCorruptScanPolicy(FLAGS_corrupt_scan);
   }
   if (!FLAGS_mode.empty()) config.mode = solvers::ParseDroMode(FLAGS_mode);
   if (!FLAGS_dro_loss.empty()) config.loss = FLAGS_dro_loss;
@@ -92,23 +104,64 @@ int RunDro() {
         << r.solve.termination << "\"\n";
   });
 
+  // IMU gaps: short ones are bridged by the gyro's linear interpolation in the motion model;
+  // ones longer than a scan period are flagged (docs/batch.md, "Faults").
+  std::optional<solvers::ImuGapReport> imu_gaps;
+  if (seq.has_imu()) {
+    std::vector<core::Time_us> stamps(seq.num_scans());
+    for (size_t i = 0; i < stamps.size(); ++i) stamps[i] = seq.scan_stamp_us(i);
+    const core::Time_us period_us = solvers::MedianInterval(stamps);
+    const core::Time_us long_us = faults.imu_long_gap_s > 0
+                                      ? std::llround(faults.imu_long_gap_s * 1e6)
+                                      : (period_us > 0 ? period_us : 250000);
+    imu_gaps = solvers::FindImuGaps(seq.imu(), long_us);
+    for (const auto& g : imu_gaps->long_gaps) {
+      std::cerr << "warning: " << seq.name() << ": IMU gap of " << g.length_us / 1000
+                << " ms after t = " << g.start_us << " us (longer than " << long_us / 1000
+                << " ms): the gyro is interpolated linearly across it\n";
+    }
+  }
+
   size_t n = seq.num_scans();
   if (FLAGS_dro_max_scans > 0) n = std::min(n, static_cast<size_t>(FLAGS_dro_max_scans));
   const auto t0 = std::chrono::steady_clock::now();
   core::Time_us prev_first_us = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const core::RadarScan scan = seq.LoadScan(i);
+  // Decoded one scan ahead, so that before a skipped scan the IMU window can reach the next
+  // readable scan: the pose across the gap then integrates the measured gyro (constant velocity).
+  solvers::ScanStream stream(seq, n, faults);
+  size_t warned = 0;
+  auto next_scan = [&] {
+    std::optional<solvers::StreamedScan> s = stream.Next();
+    for (; warned < stream.skipped().size(); ++warned) {
+      const auto& k = stream.skipped()[warned];
+      std::cerr << "warning: skipped corrupt scan (corrupt_scan: skip): " << k.error << "\n";
+    }
+    return s;
+  };
+  bool first = true;
+  for (std::optional<solvers::StreamedScan> cur = next_scan(); cur;) {
+    std::optional<solvers::StreamedScan> next = next_scan();
+    const core::RadarScan& scan = cur->scan;
     std::vector<core::ImuSample> imu;
     if (has_gyro) {
-      const core::Time_us from = i == 0 ? scan.azimuth_times_us.front() : prev_first_us;
-      imu = seq.ImuBetween(from, scan.azimuth_times_us.back());
+      const core::Time_us from = first ? scan.azimuth_times_us.front() : prev_first_us;
+      core::Time_us to = scan.azimuth_times_us.back();
+      if (next && next->skipped_before > 0) {
+        to = std::max(to, next->scan.azimuth_times_us.front());
+      }
+      imu = seq.ImuBetween(from, to);
     }
+    first = false;
     prev_first_us = scan.azimuth_times_us.front();
     dro.Process(scan, imu);
     if (FLAGS_progress) {
-      Progress(i + 1, n,
+      Progress(cur->index + 1, n,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
+    cur = std::move(next);
+  }
+  if (velocities.empty() && !stream.skipped().empty()) {
+    throw core::DataError(seq.dir(), 0, "no readable radar scan");
   }
   dro.Finish();
   const double wall_s =
@@ -119,6 +172,7 @@ int RunDro() {
       << ", wall " << wall_s << " s (" << (wall_s > 0 ? velocities.size() / wall_s : 0.0)
       << " scans/s)\n# stage totals [s]: preprocess " << total.preprocess_s << ", setup "
       << total.setup_s << ", solve " << total.solve_s << ", map " << total.map_s << "\n";
+  log << solvers::FaultsLogLines(faults, stream.skipped(), imu_gaps);
   const fs::path out(FLAGS_out);
   // The SE(3) stage computes both variants before writing either, and runs before DRO's outputs
   // are written, so an error in it leaves no output behind. Without a gyro there is no SE(3).
@@ -151,10 +205,20 @@ int RunDro() {
     in.vz_model = se3_config.vz.model;
     in.timing.velocity_ms_per_scan = wall_s * 1e3 / std::max<size_t>(1, velocities.size());
     in.timing.integration_us_per_scan = se3_us_per_scan;
-    solvers::WriteRunReport(out.string(), {solvers::EvaluateRun(in)});
+    const std::vector<solvers::RunSummary> runs = {solvers::EvaluateRun(in)};
+    // As WriteRunReport, with the faults section (if any) appended to report.md.
+    core::WriteFileAtomic((out / "metrics.csv").string(), solvers::MetricsCsv(runs));
+    core::WriteFileAtomic((out / "report.md").string(),
+                          solvers::RunReportMarkdown(runs) +
+                              solvers::FaultsMarkdown(faults, stream.skipped(), imu_gaps));
   } else {
     std::cout << seq.name() << ": no ground truth (applanix/radar_poses.csv): odometry written, "
               << "no evaluation\n";
+  }
+  if (!stream.skipped().empty() || (imu_gaps && !imu_gaps->long_gaps.empty())) {
+    std::cout << seq.name() << ": " << stream.skipped().size() << " corrupt scans skipped, "
+              << (imu_gaps ? imu_gaps->long_gaps.size() : 0) << " long IMU gaps (see "
+              << (out / "logs" / (seq.name() + "_dro.log")).string() << ")\n";
   }
   std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
             << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, "
@@ -170,7 +234,7 @@ THREEDRO_REGISTER_COMMAND("run",
                           "DRO velocities and SE(2) odometry, 3DRO SE(3) odometry and the report "
                           "of one sequence",
                           "threedro run --sequence SEQDIR --out OUTDIR [--config FILE.yaml] "
-                          "[--mode dro|dro-g|dro-d|dro-gd]",
+                          "[--mode dro|dro-g|dro-d|dro-gd] [--corrupt_scan skip|fail]",
                           {"sequence", "out", "config", "mode", "progress", "dro_loss",
-                           "dro_solver", "dro_max_scans", "routes"},
+                           "dro_solver", "dro_max_scans", "corrupt_scan", "routes"},
                           threedro::apps::RunDro);

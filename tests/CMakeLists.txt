@@ -29,6 +29,10 @@ threedro_add_test_suite(test_solvers solvers DEPS threedro_solvers threedro_sim)
 # End-to-end DRO (velocity) and 3DRO (SE(3), kappa) tests on simulated and real data.
 threedro_add_test_suite(test_dro dro DEPS threedro_solvers threedro_sim threedro_eval)
 threedro_add_test_suite(test_threedro threedro DEPS threedro_solvers threedro_sim threedro_eval)
+if(TARGET test_dro)  # the run-fault tests drive the built binary
+  add_dependencies(test_dro threedro)
+  target_compile_definitions(test_dro PRIVATE THREEDRO_BIN="$<TARGET_FILE:threedro>")
+endif()
 # End-to-end tests drive the built binary.
 threedro_add_test_suite(test_apps apps DEPS threedro_solvers threedro_sim threedro_eval)
 if(TARGET test_threedro)

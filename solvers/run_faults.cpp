@@ -1,0 +1,159 @@
+#include "solvers/run_faults.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.hpp"
+
+namespace threedro::solvers {
+
+CorruptScanPolicy ParseCorruptScanPolicy(const std::string& name) {
+  if (name == "skip") return CorruptScanPolicy::kSkip;
+  if (name == "fail") return CorruptScanPolicy::kFail;
+  throw core::ConfigError("corrupt_scan: unknown policy '" + name + "' (skip or fail)");
+}
+
+std::string CorruptScanPolicyName(CorruptScanPolicy policy) {
+  return policy == CorruptScanPolicy::kSkip ? "skip" : "fail";
+}
+
+RunFaultsConfig RunFaultsConfigFromYaml(const YAML::Node& root, const std::string& source,
+                                        RunFaultsConfig base) {
+  if (!root || !root.IsMap()) return base;
+  auto bad = [&](const std::string& key, const std::string& why) {
+    return core::ConfigError(source + ": " + key + ": " + why);
+  };
+  try {
+    if (root["corrupt_scan"]) {
+      base.corrupt_scan = ParseCorruptScanPolicy(root["corrupt_scan"].as<std::string>());
+    }
+    if (root["max_consecutive_corrupt_scans"]) {
+      base.max_consecutive_corrupt_scans = root["max_consecutive_corrupt_scans"].as<int>();
+      if (base.max_consecutive_corrupt_scans < 0) {
+        throw bad("max_consecutive_corrupt_scans", "must be >= 0");
+      }
+    }
+    if (root["imu_long_gap_s"]) {
+      base.imu_long_gap_s = root["imu_long_gap_s"].as<double>();
+      if (!(base.imu_long_gap_s >= 0.0)) throw bad("imu_long_gap_s", "must be >= 0");
+    }
+  } catch (const YAML::Exception& e) {
+    throw core::ConfigError(source + ": run fault settings: " + e.what());
+  } catch (const core::ConfigError& e) {
+    if (std::string(e.what()).rfind(source, 0) == 0) throw;
+    throw core::ConfigError(source + ": " + e.what());
+  }
+  return base;
+}
+
+ScanStream::ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config)
+    : seq_(seq), n_(std::min(n, seq.num_scans())), config_(config) {}
+
+std::optional<StreamedScan> ScanStream::Next() {
+  int run = 0;
+  while (next_ < n_) {
+    const size_t i = next_++;
+    try {
+      StreamedScan s;
+      s.index = i;
+      s.scan = seq_.LoadScan(i);
+      s.skipped_before = run;
+      return s;
+    } catch (const core::DataError& e) {
+      if (config_.corrupt_scan == CorruptScanPolicy::kFail) throw;
+      skipped_.push_back({i, seq_.scan_stamp_us(i), seq_.scan_path(i), e.what()});
+      if (++run > config_.max_consecutive_corrupt_scans) {
+        throw core::DataError(seq_.scan_path(i), 0,
+                              std::to_string(run) + " consecutive unreadable scans (more than " +
+                                  "max_consecutive_corrupt_scans = " +
+                                  std::to_string(config_.max_consecutive_corrupt_scans) +
+                                  "); this one: " + e.what());
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+core::Time_us MedianInterval(const std::vector<core::Time_us>& times_us) {
+  if (times_us.size() < 2) return 0;
+  std::vector<core::Time_us> d(times_us.size() - 1);
+  for (size_t k = 1; k < times_us.size(); ++k) d[k - 1] = times_us[k] - times_us[k - 1];
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
+ImuGapReport FindImuGaps(const std::vector<core::ImuSample>& imu, core::Time_us long_gap_us) {
+  if (long_gap_us <= 0) throw std::invalid_argument("FindImuGaps: long_gap_us must be > 0");
+  ImuGapReport r;
+  r.long_gap_us = long_gap_us;
+  std::vector<core::Time_us> t(imu.size());
+  for (size_t k = 0; k < imu.size(); ++k) t[k] = imu[k].t_us;
+  r.nominal_period_us = MedianInterval(t);
+  for (size_t k = 1; k < t.size(); ++k) {
+    const core::Time_us dt = t[k] - t[k - 1];
+    if (dt > long_gap_us) {
+      r.long_gaps.push_back({t[k - 1], dt});
+    } else if (2 * dt > 3 * r.nominal_period_us) {
+      ++r.num_bridged;
+      r.longest_bridged_us = std::max(r.longest_bridged_us, dt);
+    }
+  }
+  return r;
+}
+
+namespace {
+
+std::string Ms(core::Time_us us) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f", us * 1e-3);
+  return buf;
+}
+
+}  // namespace
+
+std::string FaultsLogLines(const RunFaultsConfig& config, const std::vector<SkippedScan>& skipped,
+                           const std::optional<ImuGapReport>& imu) {
+  std::ostringstream o;
+  o << "# faults: corrupt_scan " << CorruptScanPolicyName(config.corrupt_scan) << ", "
+    << skipped.size() << " scans skipped\n";
+  for (const auto& s : skipped) {
+    o << "# skipped scan " << s.index << " (" << s.stamp_us << "): " << s.error << "\n";
+  }
+  if (imu) {
+    o << "# faults: IMU nominal period " << Ms(imu->nominal_period_us) << " ms, "
+      << imu->num_bridged << " short gaps bridged by interpolation (longest "
+      << Ms(imu->longest_bridged_us) << " ms), " << imu->long_gaps.size() << " long gaps (> "
+      << Ms(imu->long_gap_us) << " ms)\n";
+    for (const auto& g : imu->long_gaps) {
+      o << "# IMU gap: start_us " << g.start_us << ", length " << Ms(g.length_us) << " ms\n";
+    }
+  }
+  return o.str();
+}
+
+std::string FaultsMarkdown(const RunFaultsConfig& config, const std::vector<SkippedScan>& skipped,
+                           const std::optional<ImuGapReport>& imu) {
+  const size_t gaps = imu ? imu->long_gaps.size() : 0;
+  if (skipped.empty() && gaps == 0) return "";
+  std::ostringstream o;
+  o << "\n## Faults\n\n";
+  if (!skipped.empty()) {
+    o << "Corrupt scans skipped (corrupt_scan: " << CorruptScanPolicyName(config.corrupt_scan)
+      << "; no output row, the neighbouring scans' constant-velocity motion bridges the time): "
+      << skipped.size() << "\n\n";
+    for (const auto& s : skipped) o << "- `" << s.path << "` (" << s.stamp_us << ")\n";
+    o << "\n";
+  }
+  if (gaps > 0) {
+    o << "IMU gaps longer than " << Ms(imu->long_gap_us)
+      << " ms (gyro linearly interpolated across them): " << gaps << "\n\n";
+    for (const auto& g : imu->long_gaps) {
+      o << "- start " << g.start_us << " us, length " << Ms(g.length_us) << " ms\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace threedro::solvers

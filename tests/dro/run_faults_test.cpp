@@ -1,0 +1,267 @@
+// `threedro run` on damaged simulated sequences (issue 7, faults): a corrupt PNG in the middle
+// (skip by default, fail on request, fail after too many in a row) and IMU drop-outs / a gap
+// longer than a scan. The binary is driven as a user would; the outputs are compared with a
+// run on the undamaged sequence.
+#include "solvers/run_faults.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/io/csv_io.hpp"
+#include "test_support.hpp"
+
+namespace threedro::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << text;
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+Result Shell(const std::string& cmd, const fs::path& tmp) {
+  const fs::path o = tmp / "stdout.txt", e = tmp / "stderr.txt";
+  const int status = std::system((cmd + " >'" + o.string() + "' 2>'" + e.string() + "'").c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = ReadText(o);
+  r.err = ReadText(e);
+  return r;
+}
+
+const std::string kSeq = "boreas-2030-02-02-00-00";
+
+class RunFaultsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const fs::path seq = Clean();
+    const Result sim = Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
+                                 "--duration_s=6 --seed=3 --max_range_m=40 --progress=false " +
+                                 "--out='" + seq.string() + "'",
+                             dir_->path());
+    ASSERT_EQ(sim.code, 0) << sim.err;
+    const Result run = RunOn(seq, CleanOut(), "");
+    ASSERT_EQ(run.code, 0) << run.err;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+
+  static fs::path Clean() { return dir_->path() / "clean" / kSeq; }
+  static fs::path CleanOut() { return dir_->path() / "clean_out"; }
+  static Result RunOn(const fs::path& seq, const fs::path& out, const std::string& extra) {
+    return Shell(std::string(THREEDRO_BIN) + " run --progress=false --sequence='" + seq.string() +
+                     "' --out='" + out.string() + "' " + extra,
+                 dir_->path());
+  }
+  // A copy of the clean sequence to damage.
+  fs::path Copy() {
+    const fs::path seq = tmp_.path() / kSeq;
+    fs::copy(Clean(), seq, fs::copy_options::recursive);
+    return seq;
+  }
+  static std::vector<fs::path> Scans(const fs::path& seq) {
+    std::vector<fs::path> scans;
+    for (const auto& e : fs::directory_iterator(seq / "radar")) scans.push_back(e.path());
+    std::sort(scans.begin(), scans.end());
+    return scans;
+  }
+  static void Truncate(const fs::path& png) { WriteText(png, ReadText(png).substr(0, 200)); }
+  static std::vector<core::VelocityRecord> Velocities(const fs::path& out) {
+    return core::ReadVelocityCsv((out / "velocities" / (kSeq + ".csv")).string());
+  }
+  static std::string DroLog(const fs::path& out) {
+    return ReadText(out / "logs" / (kSeq + "_dro.log"));
+  }
+
+  static TempDir* dir_;
+  TempDir tmp_;
+};
+TempDir* RunFaultsTest::dir_ = nullptr;
+
+core::Time_us StampOf(const fs::path& png) { return std::stoll(png.stem().string()); }
+
+TEST_F(RunFaultsTest, CorruptScanIsSkippedByDefaultAndBridged) {
+  const fs::path seq = Copy();
+  const auto scans = Scans(seq);
+  ASSERT_GE(scans.size(), 20u);
+  const fs::path bad = scans[scans.size() / 2];
+  Truncate(bad);
+  const fs::path out = tmp_.path() / "out";
+  const Result r = RunOn(seq, out, "");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: skipped corrupt scan"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(bad.filename().string()), std::string::npos) << r.err;
+  const std::string log = DroLog(out);
+  EXPECT_NE(log.find("corrupt_scan skip, 1 scans skipped"), std::string::npos) << log;
+  EXPECT_NE(log.find(bad.string()), std::string::npos) << "the log names the file:\n" << log;
+  EXPECT_NE(ReadText(out / "report.md").find("## Faults"), std::string::npos);
+  EXPECT_EQ(ReadText(CleanOut() / "report.md").find("## Faults"), std::string::npos)
+      << "a clean run's report has no faults section";
+
+  // Every scan but the skipped one has a row, at its own time; the others match the clean run.
+  const auto clean = Velocities(CleanOut()), got = Velocities(out);
+  ASSERT_EQ(got.size() + 1, clean.size());
+  const auto clean_se2 =
+      core::ReadOdometryTxt((CleanOut() / "odometry_se2" / (kSeq + ".txt")).string());
+  const auto got_se2 = core::ReadOdometryTxt((out / "odometry_se2" / (kSeq + ".txt")).string());
+  const auto got_se3 = core::ReadOdometryTxt((out / "odometry" / (kSeq + ".txt")).string());
+  ASSERT_EQ(got_se2.size(), got.size());
+  ASSERT_EQ(got_se3.size(), got.size());
+  size_t j = 0;
+  for (size_t i = 0; i < clean.size(); ++i) {
+    if (clean[i].scan_us == StampOf(bad)) continue;
+    ASSERT_EQ(got[j].scan_us, clean[i].scan_us) << "row " << j;
+    EXPECT_LT((got[j].v_mps - clean[i].v_mps).norm(), 0.1) << "scan " << clean[i].scan_us;
+    // The pose across the gap is the constant-velocity prediction with the measured gyro: it
+    // stays on the clean run's trajectory.
+    const Eigen::Vector3d dp =
+        got_se2[j].T_k_0.block<3, 1>(0, 3) - clean_se2[i].T_k_0.block<3, 1>(0, 3);
+    EXPECT_LT(dp.norm(), 0.25) << "scan " << clean[i].scan_us;
+    ++j;
+  }
+}
+
+TEST_F(RunFaultsTest, CorruptScanFailsOnRequestAndWritesNothing) {
+  const fs::path seq = Copy();
+  const auto scans = Scans(seq);
+  const fs::path bad = scans[scans.size() / 2];
+  Truncate(bad);
+  const fs::path out = tmp_.path() / "out";
+  const Result r = RunOn(seq, out, "--corrupt_scan=fail");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find(bad.string()), std::string::npos) << "the error names the file:\n" << r.err;
+  EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
+  EXPECT_FALSE(fs::exists(out / "odometry_se2" / (kSeq + ".txt")));
+  EXPECT_FALSE(fs::exists(out / "odometry" / (kSeq + ".txt")));
+
+  // The same from the config file's top-level key.
+  const fs::path cfg = tmp_.path() / "fail.yaml";
+  WriteText(cfg, "corrupt_scan: fail\n");
+  const Result c = RunOn(seq, out, "--config='" + cfg.string() + "'");
+  EXPECT_NE(c.code, 0);
+  EXPECT_NE(c.err.find(bad.string()), std::string::npos) << c.err;
+  EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
+}
+
+TEST_F(RunFaultsTest, TooManyConsecutiveCorruptScansFailTheRun) {
+  const fs::path seq = Copy();
+  const auto scans = Scans(seq);
+  for (size_t k = 4; k < 4 + 6; ++k) Truncate(scans[k]);  // 6 > the default 5
+  const fs::path out = tmp_.path() / "out";
+  const Result r = RunOn(seq, out, "");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("6 consecutive unreadable scans"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(scans[9].string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
+}
+
+TEST_F(RunFaultsTest, LongImuGapIsFlaggedAndTheRunCompletes) {
+  const fs::path seq = Copy();
+  const fs::path imu_csv = seq / "imu" / "dmu_imu.csv";
+  std::vector<core::ImuSample> imu = core::ReadDmuImuCsv(imu_csv.string());
+  ASSERT_GT(imu.size(), 100u);
+  // Delete 400 ms of samples in the middle.
+  const core::Time_us t0 = imu[imu.size() / 2].t_us, t1 = t0 + 400000;
+  const size_t before = imu.size();
+  imu.erase(std::remove_if(imu.begin(), imu.end(),
+                           [&](const core::ImuSample& s) { return s.t_us >= t0 && s.t_us < t1; }),
+            imu.end());
+  ASSERT_GT(before - imu.size(), 50u);
+  core::WriteDmuImuCsv(imu_csv.string(), imu);
+
+  const fs::path out = tmp_.path() / "out";
+  const Result r = RunOn(seq, out, "");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("IMU gap of"), std::string::npos) << r.err;
+  const std::string log = DroLog(out);
+  EXPECT_NE(log.find(" 1 long gaps (> 250.0 ms)"), std::string::npos) << log;
+  // The gap runs from the last sample before t0 to the first at or after t1: 400 ms plus one
+  // sample period at 200 Hz.
+  EXPECT_NE(log.find("length 405.0 ms"), std::string::npos) << log;
+  EXPECT_NE(ReadText(out / "report.md").find("IMU gaps longer than 250.0 ms"), std::string::npos);
+  EXPECT_EQ(Velocities(out).size(), Velocities(CleanOut()).size());
+}
+
+TEST_F(RunFaultsTest, ImuDropOutsAreBridged) {
+  const fs::path seq = tmp_.path() / kSeq;
+  const Result sim = Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
+                               "--duration_s=6 --seed=3 --max_range_m=40 --progress=false " +
+                               "--imu_dropout=0.05 --out='" + seq.string() + "'",
+                           tmp_.path());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const auto imu = core::ReadDmuImuCsv((seq / "imu" / "dmu_imu.csv").string());
+  const auto full = core::ReadDmuImuCsv((Clean() / "imu" / "dmu_imu.csv").string());
+  ASSERT_LT(imu.size(), full.size() * 0.97) << "the simulator dropped samples";
+
+  const fs::path out = tmp_.path() / "out";
+  const Result r = RunOn(seq, out, "");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("IMU gap of"), std::string::npos) << r.err;
+  const std::string log = DroLog(out);
+  EXPECT_NE(log.find(" 0 long gaps"), std::string::npos) << log;
+  EXPECT_EQ(log.find(" 0 short gaps bridged"), std::string::npos) << log;
+  const auto clean = Velocities(CleanOut()), got = Velocities(out);
+  ASSERT_EQ(got.size(), clean.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_LT((got[i].v_mps - clean[i].v_mps).norm(), 0.05) << "scan " << got[i].scan_us;
+  }
+}
+
+TEST(RunFaults, ImuGapsAreClassifiedByLength) {
+  std::vector<core::ImuSample> imu;
+  for (core::Time_us t = 0; t < 1000000; t += 5000) {
+    if (t > 100000 && t < 120000) continue;  // 20 ms from 100 to 120 ms: bridged
+    if (t > 400000 && t < 700000) continue;  // 300 ms: long
+    core::ImuSample s;
+    s.t_us = t;
+    imu.push_back(s);
+  }
+  const solvers::ImuGapReport r = solvers::FindImuGaps(imu, 250000);
+  EXPECT_EQ(r.nominal_period_us, 5000);
+  EXPECT_EQ(r.num_bridged, 1);
+  EXPECT_EQ(r.longest_bridged_us, 20000);
+  ASSERT_EQ(r.long_gaps.size(), 1u);
+  EXPECT_EQ(r.long_gaps[0].start_us, 400000);
+  EXPECT_EQ(r.long_gaps[0].length_us, 300000);
+  EXPECT_THROW(solvers::FindImuGaps(imu, 0), std::invalid_argument);
+}
+
+TEST(RunFaults, ConfigKeys) {
+  const solvers::RunFaultsConfig d;
+  EXPECT_EQ(d.corrupt_scan, solvers::CorruptScanPolicy::kSkip) << "documented default";
+  const auto c = solvers::RunFaultsConfigFromYaml(
+      YAML::Load("corrupt_scan: fail\nmax_consecutive_corrupt_scans: 2\nimu_long_gap_s: 0.5\n"),
+      "c.yaml");
+  EXPECT_EQ(c.corrupt_scan, solvers::CorruptScanPolicy::kFail);
+  EXPECT_EQ(c.max_consecutive_corrupt_scans, 2);
+  EXPECT_DOUBLE_EQ(c.imu_long_gap_s, 0.5);
+  EXPECT_THROW(solvers::RunFaultsConfigFromYaml(YAML::Load("corrupt_scan: maybe\n"), "c.yaml"),
+               core::ConfigError);
+  EXPECT_THROW(
+      solvers::RunFaultsConfigFromYaml(YAML::Load("max_consecutive_corrupt_scans: -1\n"), "c"),
+      core::ConfigError);
+}
+
+}  // namespace
+}  // namespace threedro::testing
