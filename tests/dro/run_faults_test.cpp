@@ -54,10 +54,10 @@ class RunFaultsTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir();
     const fs::path seq = Clean();
-    const Result sim = Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
-                                 "--duration_s=6 --seed=3 --max_range_m=40 --progress=false " +
-                                 "--out='" + seq.string() + "'",
-                             dir_->path());
+    const Result sim =
+        Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
+                  "--duration_s=6 --seed=3 --progress=false " + "--out='" + seq.string() + "'",
+              dir_->path());
     ASSERT_EQ(sim.code, 0) << sim.err;
     const Result run = RunOn(seq, CleanOut(), "");
     ASSERT_EQ(run.code, 0) << run.err;
@@ -206,7 +206,7 @@ TEST_F(RunFaultsTest, LongImuGapIsFlaggedAndTheRunCompletes) {
 TEST_F(RunFaultsTest, ImuDropOutsAreBridged) {
   const fs::path seq = tmp_.path() / kSeq;
   const Result sim = Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
-                               "--duration_s=6 --seed=3 --max_range_m=40 --progress=false " +
+                               "--duration_s=6 --seed=3 --progress=false " +
                                "--imu_dropout=0.05 --out='" + seq.string() + "'",
                            tmp_.path());
   ASSERT_EQ(sim.code, 0) << sim.err;
