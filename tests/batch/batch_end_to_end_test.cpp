@@ -77,6 +77,8 @@ TEST(BatchEndToEnd, SimulatedSequencesWithACorruptScan) {
     EXPECT_TRUE(solvers::IsFinished(layout, b));
     EXPECT_NE(ReadText(layout.log_path(b)).find(bad.filename().string()), std::string::npos)
         << "the skipped scan is named in the run's log";
+    // A result with a skipped scan is finished; drop its marker so the resume redoes it.
+    fs::remove(layout.done_path(b));
   }
 
   // Repair and resume: a is not run again; the result equals an uninterrupted batch's bytes.
