@@ -160,7 +160,7 @@ int RunDro() {
     }
     cur = std::move(next);
   }
-  if (velocities.empty() && !stream.skipped().empty()) {
+  if (first && !stream.skipped().empty()) {  // every scan was skipped
     throw core::DataError(seq.dir(), 0, "no readable radar scan");
   }
   dro.Finish();
