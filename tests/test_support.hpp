@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
+
+#include "core/error.hpp"
 
 namespace threedro::testing {
 
@@ -40,6 +43,19 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// Runs fn and expects a core::DataError whose message contains every one of `parts` (the file,
+// the line, what is wrong).
+template <typename Fn>
+void ExpectDataError(Fn fn, const std::vector<std::string>& parts) {
+  try {
+    fn();
+    FAIL() << "expected DataError";
+  } catch (const core::DataError& e) {
+    const std::string msg = e.what();
+    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " / " << p;
+  }
+}
 
 }  // namespace threedro::testing
 

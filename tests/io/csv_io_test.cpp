@@ -21,17 +21,7 @@ void WriteText(const std::filesystem::path& p, const std::string& s) {
   std::ofstream(p, std::ios::binary) << s;
 }
 
-// Runs fn, expects a DataError whose message contains every one of `parts`.
-template <typename Fn>
-void ExpectDataError(Fn fn, const std::vector<std::string>& parts) {
-  try {
-    fn();
-    FAIL() << "expected DataError";
-  } catch (const DataError& e) {
-    const std::string msg = e.what();
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " / " << p;
-  }
-}
+using threedro::testing::ExpectDataError;
 
 // Awkward doubles: tiny, huge, negative zero, values that %.6g would round.
 double Awkward(std::mt19937_64& rng) {

@@ -18,16 +18,7 @@ namespace {
 using threedro::testing::SharedData;
 using threedro::testing::TempDir;
 
-template <typename Fn>
-void ExpectDataError(Fn fn, const std::vector<std::string>& parts) {
-  try {
-    fn();
-    FAIL() << "expected DataError";
-  } catch (const DataError& e) {
-    const std::string msg = e.what();
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " / " << p;
-  }
-}
+using threedro::testing::ExpectDataError;
 
 std::vector<unsigned char> ReadBytes(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -16,16 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using threedro::testing::TempDir;
 
-template <typename Fn>
-void ExpectDataError(Fn fn, const std::vector<std::string>& parts) {
-  try {
-    fn();
-    FAIL() << "expected DataError";
-  } catch (const DataError& e) {
-    const std::string msg = e.what();
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << " / " << p;
-  }
-}
+using threedro::testing::ExpectDataError;
 
 constexpr Time_us kT0 = 1733239501859565;
 constexpr Time_us kScanPeriod = 250000;
