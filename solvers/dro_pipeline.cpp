@@ -234,22 +234,36 @@ void DroPipeline::UpdateMap(const Scan& s) {
 
 void DroPipeline::UpdateGyroBias(const Scan& s) {
   if (!UsesGyro() || !config_.gyro_bias_estimation) return;
-  if (s.x.head<2>().norm() >= config_.stationary_below_mps || s.yaw_rates.empty()) return;
+  if (s.x.head<2>().norm() >= config_.stationary_below_mps || s.yaw_rates.empty()) {
+    stationary_run_ = 0;
+    held_bias_.valid = false;
+    return;
+  }
   // Raw yaw rates (add back the bias in use) inside the scan.
-  double sum = 0.0;
-  int n = 0;
+  GyroBiasSamples cur;
   for (const auto& y : s.yaw_rates) {
     if (y.t_us >= s.result.first_azimuth_us && y.t_us <= s.result.last_azimuth_us) {
-      sum += y.yaw_rate_radps + s.result.gyro_bias_radps;
-      ++n;
+      cur.sum_radps += y.yaw_rate_radps + s.result.gyro_bias_radps;
+      ++cur.count;
     }
   }
-  if (n == 0) return;
-  const double mean = sum / n;
+  cur.duration_s = core::UsToS(s.result.last_azimuth_us - s.result.first_azimuth_us);
+  cur.valid = cur.count > 0;
+  // A scan's gyro only counts once the scans on both sides of it were stationary too: the first
+  // and last scans of a stop are where the car still creeps (and turns) at a few cm/s while the
+  // estimate already reads zero, and one such scan in the 3 s initialisation biases the heading
+  // of everything after it.
+  if (stationary_run_ >= 2 && held_bias_.valid) CommitGyroBias(held_bias_);
+  held_bias_ = cur;
+  ++stationary_run_;
+}
+
+void DroPipeline::CommitGyroBias(const GyroBiasSamples& b) {
+  const double mean = b.sum_radps / b.count;
   if (!gyro_bias_initialised_) {
-    gyro_bias_sum_ += sum;
-    gyro_bias_time_s_ += core::UsToS(s.result.last_azimuth_us - s.result.first_azimuth_us);
-    gyro_bias_count_ += n;
+    gyro_bias_sum_ += b.sum_radps;
+    gyro_bias_time_s_ += b.duration_s;
+    gyro_bias_count_ += b.count;
     if (gyro_bias_time_s_ >= config_.min_time_bias_init_s) {
       gyro_bias_radps_ = gyro_bias_sum_ / gyro_bias_count_;
       gyro_bias_initialised_ = true;

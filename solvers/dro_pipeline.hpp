@@ -96,7 +96,14 @@ class DroPipeline {
   void Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guards);
   void UpdateMap(const Scan& s);
   core::Pose2 RelativePose(const Scan& s, core::Time_us t1_us) const;  // from s's origin
+  struct GyroBiasSamples {
+    double sum_radps = 0.0;  // raw (bias not removed) yaw rates inside one stationary scan
+    long count = 0;
+    double duration_s = 0.0;
+    bool valid = false;
+  };
   void UpdateGyroBias(const Scan& s);
+  void CommitGyroBias(const GyroBiasSamples& b);
   void Bootstrap(Scan* s);
   Eigen::Vector3d CoarseSeed(const Scan& s) const;
   void Emit(Scan* s);
@@ -114,6 +121,8 @@ class DroPipeline {
   double gyro_bias_time_s_ = 0.0;
   long gyro_bias_count_ = 0;
   bool gyro_bias_initialised_ = false;
+  int stationary_run_ = 0;     // consecutive stationary scans up to the previous one
+  GyroBiasSamples held_bias_;  // the previous stationary scan's, committed once the next is too
   double prev_speed_mps_ = 0.0;
   bool have_prev_speed_ = false;
 };
