@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -22,6 +23,7 @@
 #include "solvers/pose_integrator.hpp"
 #include "solvers/run_faults.hpp"
 #include "solvers/run_report.hpp"
+#include "solvers/scan_display.hpp"
 
 DEFINE_string(dro_loss, "", "run: direct objective (dro_cubic, linear, ls_huber, ls_cauchy)");
 DEFINE_string(dro_solver, "", "run: lbfgs or gradient_ascent");
@@ -29,6 +31,10 @@ DEFINE_int32(dro_max_scans, 0, "run: process at most this many scans (0: all)");
 DEFINE_string(corrupt_scan, "",
               "run: an unreadable scan is skipped (skip, the default) or fails the run (fail); "
               "overrides the config's corrupt_scan");
+DEFINE_string(display_dir, "",
+              "run: write debug images (raw scan, chirp images, local map with the scan and the "
+              "velocity) of every --display_every-th scan into this folder (docs/dro.md)");
+DEFINE_int32(display_every, 10, "run: with --display_dir, the scans whose index is a multiple");
 
 namespace threedro::apps {
 namespace {
@@ -72,6 +78,32 @@ int RunDro() {
   const Eigen::Matrix3d C_radar_imu =
       has_gyro ? solvers::RadarImuRotation(seq) : Eigen::Matrix3d::Identity();
   solvers::DroPipeline dro(config, C_radar_imu, has_gyro);
+  // Debug display: off (no cost) without --display_dir; a bad folder fails here, before the run.
+  std::optional<solvers::ScanDisplay> display;
+  if (!FLAGS_display_dir.empty()) {
+    solvers::ScanDisplayConfig dc;
+    dc.dir = FLAGS_display_dir;
+    dc.every = FLAGS_display_every;
+    display.emplace(dc);
+  }
+  // Raw scans waiting for their result, by pipeline index (scan 0's result comes after scan 1).
+  std::map<size_t, std::pair<size_t, core::RadarScan>> display_pending;
+  size_t processed = 0, displayed = 0;
+  auto show = [&](const solvers::ScanResult& r) {
+    const auto it = display_pending.find(r.index);
+    if (it == display_pending.end()) return;
+    const core::PreprocessedScan pre = core::Preprocess(it->second.second, config.preprocess);
+    solvers::ScanDisplayInput in;
+    in.index = it->second.first;
+    in.raw = &it->second.second;
+    in.pre = &pre;
+    in.result = &r;
+    in.map = &dro.local_map();
+    in.vy_bias_mps = dro.mode() == solvers::DroMode::kDroGD ? config.vy_bias_prior_mps : 0.0;
+    display->Write(in);
+    display_pending.erase(it);
+    ++displayed;
+  };
 
   std::vector<core::VelocityRecord> velocities;
   std::vector<core::StampedPose> poses;
@@ -102,6 +134,7 @@ int RunDro() {
         << r.num_direct_pixels << "," << r.num_doppler_pixels << "," << r.times.preprocess_s << ","
         << r.times.setup_s << "," << r.times.solve_s << "," << r.times.map_s << ",\""
         << r.solve.termination << "\"\n";
+    if (display) show(r);
   });
 
   // IMU gaps: short ones are bridged by the gyro's linear interpolation in the motion model;
@@ -153,7 +186,11 @@ int RunDro() {
     }
     first = false;
     prev_first_us = scan.azimuth_times_us.front();
+    if (display && display->Wants(cur->index)) {
+      display_pending.emplace(processed, std::make_pair(cur->index, scan));
+    }
     dro.Process(scan, imu);
+    ++processed;
     if (FLAGS_progress) {
       Progress(cur->index + 1, n,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -220,6 +257,10 @@ int RunDro() {
               << (imu_gaps ? imu_gaps->long_gaps.size() : 0) << " long IMU gaps (see "
               << (out / "logs" / (seq.name() + "_dro.log")).string() << ")\n";
   }
+  if (display) {
+    std::cout << seq.name() << ": " << displayed << " scans displayed -> " << FLAGS_display_dir
+              << "\n";
+  }
   std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
             << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, "
             << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> " << out.string()
@@ -234,7 +275,9 @@ THREEDRO_REGISTER_COMMAND("run",
                           "DRO velocities and SE(2) odometry, 3DRO SE(3) odometry and the report "
                           "of one sequence",
                           "threedro run --sequence SEQDIR --out OUTDIR [--config FILE.yaml] "
-                          "[--mode dro|dro-g|dro-d|dro-gd] [--corrupt_scan skip|fail]",
+                          "[--mode dro|dro-g|dro-d|dro-gd] [--corrupt_scan skip|fail] "
+                          "[--display_dir DIR [--display_every N]]",
                           {"sequence", "out", "config", "mode", "progress", "dro_loss",
-                           "dro_solver", "dro_max_scans", "corrupt_scan", "routes"},
+                           "dro_solver", "dro_max_scans", "corrupt_scan", "routes", "display_dir",
+                           "display_every"},
                           threedro::apps::RunDro);
