@@ -1,9 +1,14 @@
-// Radar kernels on a Boreas-RT-sized scan (400 azimuths x 6848 bins): GP chirp interpolation,
-// full preprocessing, and Doppler factor evaluations (value and autodiff gradient).
+// Radar kernels on a Boreas-RT-sized scan (400 azimuths x 6848 bins): PNG decode, GP chirp
+// interpolation, full preprocessing (1 and 2 threads), and Doppler factor evaluations (value and
+// autodiff gradient).
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
+#include "core/io/radar_png.hpp"
 #include "core/radar/gp_interpolation.hpp"
 #include "core/radar/preprocess.hpp"
 #include "factors/doppler_factor.hpp"
@@ -62,15 +67,51 @@ void BM_PreprocessDoppler(benchmark::State& state) {
 }
 BENCHMARK(BM_PreprocessDoppler)->Unit(benchmark::kMillisecond);
 
+// Argument: threads.
 void BM_PreprocessDopplerReused(benchmark::State& state) {
   const RadarScan& s = BenchScan();
+  threedro::core::PreprocessConfig config;
+  config.threads = static_cast<int>(state.range(0));
   threedro::core::PreprocessedScan p;
   for (auto _ : state) {
-    threedro::core::Preprocess(s, {}, &p);
+    threedro::core::Preprocess(s, config, &p);
     benchmark::DoNotOptimize(p.image.data());
   }
 }
-BENCHMARK(BM_PreprocessDopplerReused)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PreprocessDopplerReused)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The PNG bytes of a Boreas-RT scan: the shared real frame when present, else BenchScan
+// quantised (random noise compresses worse than a real scan, so that decode is slower).
+const std::vector<unsigned char>& BenchPngBytes() {
+  static const std::vector<unsigned char> bytes = [] {
+    std::filesystem::path path = std::filesystem::path(THREEDRO_SOURCE_DIR) /
+                                 "../shared/data/boreas-rt-single-frame/radar/1733239501859565.png";
+    if (!std::filesystem::exists(path)) {
+      path = std::filesystem::temp_directory_path() / "threedro_radar_kernels_bench.png";
+      threedro::core::WriteRadarPng(path.string(), BenchScan());
+    }
+    std::ifstream in(path, std::ios::binary);
+    return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
+                                      std::istreambuf_iterator<char>());
+  }();
+  return bytes;
+}
+
+// Argument: 1 decodes into the same RadarScan every time (as a sequence reader should), 0 into a
+// fresh one.
+void BM_DecodeRadarPng(benchmark::State& state) {
+  const std::vector<unsigned char>& bytes = BenchPngBytes();
+  RadarScan scan;
+  for (auto _ : state) {
+    if (state.range(0) == 1) {
+      threedro::core::DecodeRadarPng("1733239501859565.png", bytes, {}, &scan);
+      benchmark::DoNotOptimize(scan.power.data());
+    } else {
+      benchmark::DoNotOptimize(threedro::core::DecodeRadarPng("1733239501859565.png", bytes));
+    }
+  }
+}
+BENCHMARK(BM_DecodeRadarPng)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_PreprocessSingleChirp(benchmark::State& state) {
   RadarScan s = BenchScan();

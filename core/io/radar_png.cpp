@@ -1,7 +1,6 @@
 #include "core/io/radar_png.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -35,12 +34,15 @@ void WriteInt64Le(std::int64_t value, std::uint8_t* p) {
   for (int k = 0; k < 8; ++k, v >>= 8) p[k] = static_cast<std::uint8_t>(v & 0xff);
 }
 
-// byte / 255 for every byte value, computed once (the same float the division gives).
-const std::array<float, 256> kPowerOfByte = [] {
-  std::array<float, 256> lut{};
-  for (int b = 0; b < 256; ++b) lut[static_cast<size_t>(b)] = static_cast<float>(b) / 255.0f;
-  return lut;
-}();
+// Powers from bytes: byte / 255 in float, correctly rounded (as the division has always given).
+// Written as a plain loop that the compiler vectorises; on x86-64 Linux built twice (AVX2 and
+// baseline) and picked at load time. Division, not a reciprocal multiply, keeps it exact.
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target_clones("avx2", "default")))
+#endif
+void BytesToPower(const std::uint8_t* bytes, int n, float* power) {
+  for (int j = 0; j < n; ++j) power[j] = static_cast<float>(bytes[j]) / 255.0f;
+}
 
 std::string Row(int i) { return "azimuth row " + std::to_string(i) + ": "; }
 
@@ -83,8 +85,8 @@ std::optional<Time_us> TimeFromFileName(const std::string& path) {
   return v > 100'000'000'000'000'000LL ? v / 1000 : v;
 }
 
-RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
-                         const RadarPngOptions& options) {
+void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
+                    const RadarPngOptions& options, RadarScan* out) {
   if (png_bytes.empty()) throw DataError(name, 0, "empty file");
   if (png_bytes.size() < sizeof(kPngSignature) ||
       std::memcmp(png_bytes.data(), kPngSignature, sizeof(kPngSignature)) != 0) {
@@ -93,14 +95,17 @@ RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned cha
   if (options.encoder_size <= 0) {
     throw DataError(name, 0, "encoder_size must be positive");
   }
-  cv::Mat img;
+  // Decoded into the same buffer scan after scan: a fresh 2.7 MB image per scan costs page
+  // faults, not just the copy.
+  thread_local cv::Mat img;
   try {
     // libpng reports truncation through OpenCV, which returns an empty Mat (and may print a
     // libpng warning); it does not throw for bad data, but guard against it anyway.
-    img = cv::imdecode(cv::Mat(1, static_cast<int>(png_bytes.size()), CV_8UC1,
-                               const_cast<unsigned char*>(png_bytes.data())),
-                       cv::IMREAD_UNCHANGED);
+    cv::imdecode(cv::Mat(1, static_cast<int>(png_bytes.size()), CV_8UC1,
+                         const_cast<unsigned char*>(png_bytes.data())),
+                 cv::IMREAD_UNCHANGED, &img);
   } catch (const cv::Exception& e) {
+    img.release();
     throw DataError(name, 0, std::string("cannot decode PNG: ") + e.what());
   }
   if (img.empty()) throw DataError(name, 0, "cannot decode PNG (truncated or corrupt)");
@@ -119,13 +124,13 @@ RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned cha
                         " (11 metadata bytes + 1 range bin)");
   }
 
-  RadarScan scan;
+  RadarScan& scan = *out;
   scan.source = name;
   scan.azimuth_times_us.resize(static_cast<size_t>(rows));
   scan.encoders.resize(static_cast<size_t>(rows));
   scan.azimuths_rad.resize(static_cast<size_t>(rows));
   scan.byte10.resize(static_cast<size_t>(rows));
-  scan.power.resize(rows, bins);
+  scan.power.resize(rows, bins);  // no reallocation when the size is unchanged
   const double rad_per_count = 2.0 * M_PI / options.encoder_size;
   for (int i = 0; i < rows; ++i) {
     const std::uint8_t* row = img.ptr<std::uint8_t>(i);
@@ -153,9 +158,8 @@ RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned cha
       }
     }
     scan.azimuths_rad[k] = scan.encoders[k] * rad_per_count;
-    const std::uint8_t* bin = row + kRadarMetaColumns;
-    float* out = scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins;
-    for (int j = 0; j < bins; ++j) out[j] = kPowerOfByte[bin[j]];
+    BytesToPower(row + kRadarMetaColumns, bins,
+                 scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins);
   }
 
   scan.stamp_us = TimeFromFileName(name).value_or(scan.azimuth_times_us.front());
@@ -173,21 +177,38 @@ RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned cha
                                                : DefaultRangeResolution_m(scan.stamp_us, bins);
   scan.range_offset_m =
       options.override_range_offset ? options.range_offset_m : DefaultRangeOffset_m(bins);
+}
+
+RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
+                         const RadarPngOptions& options) {
+  RadarScan scan;
+  DecodeRadarPng(name, png_bytes, options, &scan);
   return scan;
 }
 
-RadarScan ReadRadarPng(const std::string& path, const RadarPngOptions& options) {
+void ReadRadarPng(const std::string& path, const RadarPngOptions& options, RadarScan* out) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw DataError(path, 0,
                     std::filesystem::exists(path, ec) ? "not a regular file" : "file not found");
   }
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw DataError(path, 0, "cannot open file for reading");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad()) throw DataError(path, 0, "read error");
-  return DecodeRadarPng(path, bytes, options);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw DataError(path, 0, "read error");
+  // One read into a buffer reused scan after scan (byte-wise stream iteration costs ms).
+  thread_local std::vector<unsigned char> bytes;
+  bytes.resize(static_cast<size_t>(size));
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(bytes.data()), size);
+  if (in.bad() || in.gcount() != size) throw DataError(path, 0, "read error");
+  DecodeRadarPng(path, bytes, options, out);
+}
+
+RadarScan ReadRadarPng(const std::string& path, const RadarPngOptions& options) {
+  RadarScan scan;
+  ReadRadarPng(path, options, &scan);
+  return scan;
 }
 
 void WriteRadarPng(const std::string& path, const RadarScan& scan) {

@@ -42,6 +42,13 @@ RadarScan ReadRadarPng(const std::string& path, const RadarPngOptions& options =
 RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
                          const RadarPngOptions& options = {});
 
+// Same, into *out, reusing its buffers when the sizes match (a fresh 11 MB power image per scan
+// costs page faults): a reader of many scans should keep one RadarScan. On a DataError *out is
+// left in an unspecified (but valid) state.
+void ReadRadarPng(const std::string& path, const RadarPngOptions& options, RadarScan* out);
+void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
+                    const RadarPngOptions& options, RadarScan* out);
+
 // Writes the exact on-disk layout (8-bit grayscale PNG, rows x (11 + bins)); power is
 // quantised as round(255 * clamp(p, 0, 1)). Written to a temporary name, then renamed.
 void WriteRadarPng(const std::string& path, const RadarScan& scan);

@@ -119,13 +119,18 @@ Sequence Sequence::Open(const std::string& dir, const SequenceOptions& options) 
 }
 
 RadarScan Sequence::LoadScan(size_t i) const {
+  RadarScan scan;
+  LoadScan(i, &scan);
+  return scan;
+}
+
+void Sequence::LoadScan(size_t i, RadarScan* out) const {
   if (i >= scan_paths_.size()) {
     throw std::out_of_range("scan index " + std::to_string(i) + " out of range (" +
                             std::to_string(scan_paths_.size()) + " scans)");
   }
-  RadarScan scan = ReadRadarPng(scan_paths_[i], options_.radar);
-  scan.stamp_us = scan_stamps_us_[i];  // same value: both come from the file name
-  return scan;
+  ReadRadarPng(scan_paths_[i], options_.radar, out);
+  out->stamp_us = scan_stamps_us_[i];  // same value: both come from the file name
 }
 
 Matrix4d Sequence::T_radar_imu() const {

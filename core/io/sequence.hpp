@@ -47,6 +47,8 @@ class Sequence {
   Time_us scan_stamp_us(size_t i) const { return scan_stamps_us_.at(i); }
   const std::string& scan_path(size_t i) const { return scan_paths_.at(i); }
   RadarScan LoadScan(size_t i) const;
+  // Same, into *out, reusing its buffers (keep one RadarScan when reading many scans).
+  void LoadScan(size_t i, RadarScan* out) const;
 
   bool has_imu() const { return !imu_.empty(); }
   const std::vector<ImuSample>& imu() const { return imu_; }

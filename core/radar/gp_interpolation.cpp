@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/radar/row_filter.hpp"
 
 namespace threedro::core {
 
@@ -68,6 +69,62 @@ GpChirpInterpolator::GpChirpInterpolator(const GpConfig& config)
       smooth_(ComputeGpStencil(config, SameParityOffsets(config.half_rows))),
       interp_(ComputeGpStencil(config, OtherParityOffsets(config.half_rows))) {}
 
+void GpChirpInterpolator::LoadRows(const MatrixXfRow& in, int parity, float mean, int bin_begin,
+                                   int bin_end, int row_begin, int row_end,
+                                   GpChirpRows* rows) const {
+  const int scan_rows = static_cast<int>(in.rows());
+  const int hr = config_.half_rows;
+  const int hb = config_.half_bins;
+  rows->parity = parity;
+  rows->scan_rows = scan_rows;
+  rows->bin_begin = std::max(bin_begin, 0);
+  rows->bin_end = std::min(bin_end, static_cast<int>(in.cols()));
+  const int width = std::max(rows->bin_end - rows->bin_begin, 0);
+  rows->padded = width + 2 * hb;
+  // Scan rows of this parity that the stencils of rows [row_begin, row_end) reach.
+  int first = std::max(row_begin - hr, 0);
+  if ((first - parity) % 2 != 0) ++first;
+  const int last = std::min(row_end + hr, scan_rows);  // exclusive
+  rows->first = first;
+  rows->count = last > first ? (last - first + 1) / 2 : 0;
+  rows->data.resize(static_cast<size_t>(rows->count) * static_cast<size_t>(rows->padded));
+  for (int k = 0; k < rows->count; ++k) {
+    const float* src = in.row(first + 2 * k).data() + rows->bin_begin;
+    float* dst = rows->data.data() + static_cast<size_t>(k) * static_cast<size_t>(rows->padded);
+    std::fill(dst, dst + hb, 0.0f);
+    for (int c = 0; c < width; ++c) dst[hb + c] = src[c] - mean;
+    std::fill(dst + hb + width, dst + rows->padded, 0.0f);
+  }
+}
+
+void GpChirpInterpolator::InterpolateRow(const GpChirpRows& rows, int i, float* out) const {
+  const GpStencil& st = ((i - rows.parity) % 2 == 0) ? smooth_ : interp_;
+  const int n = static_cast<int>(st.row_offsets.size());
+  // Source rows and their weights, in stencil order; rows outside the scan count as zero.
+  constexpr int kStack = 32;
+  const float* src_stack[kStack];
+  const float* w_stack[kStack];
+  std::vector<const float*> src_heap, w_heap;
+  const float** src = src_stack;
+  const float** w = w_stack;
+  if (n > kStack) {
+    src_heap.resize(static_cast<size_t>(n));
+    w_heap.resize(static_cast<size_t>(n));
+    src = src_heap.data();
+    w = w_heap.data();
+  }
+  int used = 0;
+  for (int r = 0; r < n; ++r) {
+    const int src_row = i + st.row_offsets[static_cast<size_t>(r)];
+    if (src_row < 0 || src_row >= rows.scan_rows) continue;
+    const int k = (src_row - rows.first) / 2;
+    src[used] = rows.data.data() + static_cast<size_t>(k) * static_cast<size_t>(rows.padded);
+    w[used] = st.weights.data() + static_cast<size_t>(r) * static_cast<size_t>(st.width());
+    ++used;
+  }
+  CorrelateRows(src, w, used, st.width(), rows.bin_end - rows.bin_begin, out);
+}
+
 void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float mean, int bin_begin,
                                       int bin_end, MatrixXfRow* out) const {
   const int rows = static_cast<int>(in.rows());
@@ -79,38 +136,13 @@ void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float m
     out->setZero();
     return;
   }
-  const int hb = config_.half_bins;
-  const int width = bin_end - bin_begin;
-  const int padded = width + 2 * hb;
-
-  // Mean-subtracted chirp rows with hb zeros on each side; index = row / 2 (rows of this parity).
-  const int chirp_rows = (rows - parity + 1) / 2;
-  thread_local std::vector<float> pad;  // reused between scans: first touches are costly
-  pad.assign(static_cast<size_t>(chirp_rows) * padded, 0.0f);
-  for (int k = 0; k < chirp_rows; ++k) {
-    const float* src = in.row(2 * k + parity).data() + bin_begin;
-    float* dst = pad.data() + static_cast<size_t>(k) * padded + hb;
-    for (int c = 0; c < width; ++c) dst[c] = src[c] - mean;
-  }
-
+  thread_local GpChirpRows chirp;  // reused between scans: first touches are costly
+  LoadRows(in, parity, mean, bin_begin, bin_end, 0, rows, &chirp);
   for (int i = 0; i < rows; ++i) {
-    const GpStencil& st = ((i - parity) % 2 == 0) ? smooth_ : interp_;
     float* row_out = out->row(i).data();
     std::fill(row_out, row_out + bin_begin, 0.0f);
     std::fill(row_out + bin_end, row_out + cols, 0.0f);
-    float* acc = row_out + bin_begin;
-    std::fill(acc, acc + width, 0.0f);
-    for (size_t r = 0; r < st.row_offsets.size(); ++r) {
-      const int src_row = i + st.row_offsets[r];
-      if (src_row < 0 || src_row >= rows) continue;  // zero outside the scan
-      const float* src = pad.data() + static_cast<size_t>((src_row - parity) / 2) * padded;
-      const float* w = st.weights.data() + r * st.width();
-      for (int t = 0; t < st.width(); ++t) {
-        const float wt = w[t];
-        const float* s = src + t;  // out[c] += w[t] * in[c + t - hb]
-        for (int c = 0; c < width; ++c) acc[c] += wt * s[c];
-      }
-    }
+    InterpolateRow(chirp, i, row_out + bin_begin);
   }
 }
 

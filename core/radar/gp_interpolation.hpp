@@ -35,6 +35,19 @@ struct GpStencil {
   float weight(int r, int b) const { return weights[r * width() + b + half_bins]; }
 };
 
+// One chirp's rows near a block of output rows, mean-subtracted and zero-padded by half_bins on
+// both sides: the input of GpChirpInterpolator::InterpolateRow. Reused between calls.
+struct GpChirpRows {
+  int parity = 0;
+  int scan_rows = 0;  // rows of the full scan
+  int first = 0;      // scan row of the first stored row; stored rows are first, first + 2, ...
+  int count = 0;
+  int bin_begin = 0;
+  int bin_end = 0;
+  int padded = 0;  // floats per stored row: (bin_end - bin_begin) + 2 * half_bins
+  std::vector<float> data;
+};
+
 class GpChirpInterpolator {
  public:
   explicit GpChirpInterpolator(const GpConfig& config = {});
@@ -48,6 +61,15 @@ class GpChirpInterpolator {
   // as zero (after the mean subtraction); bins outside the window are set to 0 in `out`.
   void Interpolate(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
                    MatrixXfRow* out) const;
+
+  // Row-by-row form of Interpolate (same values, bit for bit), so that a caller can process each
+  // row while it is in cache and split the rows over threads. LoadRows keeps the chirp rows that
+  // output rows [row_begin, row_end) need (bin_begin < bin_end, clamped to in's columns);
+  // InterpolateRow then writes row i (in [row_begin, row_end)) over the window to
+  // out[0, bin_end - bin_begin).
+  void LoadRows(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
+                int row_begin, int row_end, GpChirpRows* rows) const;
+  void InterpolateRow(const GpChirpRows& rows, int i, float* out) const;
 
  private:
   GpConfig config_;

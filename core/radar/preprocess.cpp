@@ -2,40 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "core/error.hpp"
+#include "core/radar/row_filter.hpp"
 
 namespace threedro::core {
 
 void ThresholdRow(float* row, int begin, int end, double std_factor, bool subtract_mean) {
   const int n = end - begin;
   if (n <= 0) return;
-  // Independent partial sums (the serial dependency chain of one accumulator is the bottleneck);
-  // sum of squares about a provisional mean keeps the one-pass variance accurate.
-  const float* x = row + begin;
-  const double shift = x[0];
-  double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
-  int c = 0;
-  for (; c + 4 <= n; c += 4) {
-    for (int k = 0; k < 4; ++k) {
-      const double d = x[c + k] - shift;
-      s[k] += d;
-      q[k] += d * d;
-    }
-  }
-  for (; c < n; ++c) {
-    const double d = x[c] - shift;
-    s[0] += d;
-    q[0] += d * d;
-  }
-  const double sum = s[0] + s[1] + s[2] + s[3];
-  const double sq = q[0] + q[1] + q[2] + q[3];
-  const double mean = shift + sum / n;
-  const double var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
+  const RowMoments m = ComputeRowMoments(row + begin, n);
   const float threshold =
-      static_cast<float>((subtract_mean ? mean : 0.0) + std_factor * std::sqrt(var));
-  for (int k = begin; k < end; ++k) row[k] = std::max(row[k] - threshold, 0.0f);
+      static_cast<float>((subtract_mean ? m.mean : 0.0) + std_factor * std::sqrt(m.var));
+  SubtractClampRow(row + begin, n, threshold, row + begin);
 }
 
 std::vector<float> GaussianKernel(int taps, double sigma) {
@@ -68,6 +50,34 @@ int Reflect(int i, int n) {
 
 }  // namespace
 
+namespace {
+
+// Thresholds x[0, n) into s[h, h + n) and fills the h samples on each side by reflection, so
+// that the blur is a plain correlation of s with the kernel.
+void ThresholdIntoPadded(const float* x, int n, float threshold, int h, float* s) {
+  SubtractClampRow(x, n, threshold, s + h);
+  for (int i = 0; i < h; ++i) {
+    s[i] = s[h + Reflect(i - h, n)];
+    s[n + h + i] = s[h + Reflect(n + i, n)];
+  }
+}
+
+// Blurs s (n samples padded by taps / 2 on each side) into y; returns the maximum of y and 0.
+float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float* y) {
+  const float* k = kernel.data();
+  return CorrelateRows(&s, &k, 1, static_cast<int>(kernel.size()), n, y);
+}
+
+void NormalizeByMax(float* row, int n, float mx) {
+  if (!(mx > 0.0f)) {
+    std::fill(row, row + n, 0.0f);
+    return;
+  }
+  ScaleRow(row, n, 1.0f / mx);
+}
+
+}  // namespace
+
 void BlurRow(float* row, int begin, int end, const std::vector<float>& kernel,
              std::vector<float>* scratch) {
   const int n = end - begin;
@@ -77,30 +87,18 @@ void BlurRow(float* row, int begin, int end, const std::vector<float>& kernel,
   scratch->resize(static_cast<size_t>(n + 2 * h));
   float* s = scratch->data();
   const float* x = row + begin;
-  // Only the 2h padding samples need the reflection.
+  std::copy(x, x + n, s + h);
   for (int i = 0; i < h; ++i) {
     s[i] = x[Reflect(i - h, n)];
     s[n + h + i] = x[Reflect(n + i, n)];
   }
-  std::copy(x, x + n, s + h);
-  float* y = row + begin;
-  for (int c = 0; c < n; ++c) y[c] = 0.0f;
-  for (int t = 0; t < taps; ++t) {
-    const float kt = kernel[static_cast<size_t>(t)];
-    const float* st = s + t;
-    for (int c = 0; c < n; ++c) y[c] += kt * st[c];
-  }
+  BlurPadded(s, n, kernel, row + begin);
 }
 
 void NormalizeRowMax(float* row, int begin, int end) {
   float mx = 0.0f;
   for (int c = begin; c < end; ++c) mx = std::max(mx, row[c]);
-  if (!(mx > 0.0f)) {
-    for (int c = begin; c < end; ++c) row[c] = 0.0f;
-    return;
-  }
-  const float inv = 1.0f / mx;
-  for (int c = begin; c < end; ++c) row[c] *= inv;
+  if (end > begin) NormalizeByMax(row + begin, end - begin, mx);
 }
 
 namespace {
@@ -115,7 +113,8 @@ void CheckConfig(const PreprocessConfig& config) {
   }
 }
 
-void CheckScan(const RadarScan& scan) {
+// Sizes, resolution and azimuths; the powers are checked with the first pass over them.
+void CheckScanShape(const RadarScan& scan) {
   const int rows = scan.num_azimuths();
   const int cols = scan.num_bins();
   if (rows < 1 || cols < 1) throw DataError(scan.source, 0, "empty radar scan");
@@ -131,8 +130,13 @@ void CheckScan(const RadarScan& scan) {
     if (!std::isfinite(scan.azimuths_rad[static_cast<size_t>(i)])) {
       throw DataError(scan.source, 0, "non-finite azimuth in row " + std::to_string(i));
     }
+  }
+}
+
+[[noreturn]] void ThrowFirstNonFinitePower(const RadarScan& scan) {
+  for (int i = 0; i < scan.num_azimuths(); ++i) {
     const float* p = scan.power.row(i).data();
-    for (int c = 0; c < cols; ++c) {
+    for (int c = 0; c < scan.num_bins(); ++c) {
       if (!std::isfinite(p[c])) {
         throw DataError(
             scan.source, 0,
@@ -140,6 +144,7 @@ void CheckScan(const RadarScan& scan) {
       }
     }
   }
+  throw DataError(scan.source, 0, "non-finite power");  // not reached
 }
 
 // Parity (0 or 1) of the up-chirp rows; throws unless byte 10 alternates strictly 255 / 0.
@@ -160,16 +165,36 @@ int UpChirpParity(const RadarScan& scan) {
   return parity;
 }
 
-float WindowMean(const MatrixXfRow& img, int parity, int begin, int end) {
-  double sum = 0.0;
-  long count = 0;
-  for (int i = parity; i < img.rows(); i += 2) {
-    const float* p = img.row(i).data();
-    for (int c = begin; c < end; ++c) sum += p[c];
-    count += end - begin;
+// Runs body(row_begin, row_end) on `threads` contiguous blocks of [0, rows), the first block on
+// the calling thread; rethrows the first exception after every block finished.
+template <typename Body>
+void ForRowBlocks(int rows, int threads, const Body& body) {
+  threads = std::clamp(threads, 1, std::max(rows, 1));
+  if (threads == 1) {
+    body(0, rows);
+    return;
   }
-  return count > 0 ? static_cast<float>(sum / count) : 0.0f;
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(threads));
+  auto run = [&](int t) {
+    try {
+      body(static_cast<int>(static_cast<long>(rows) * t / threads),
+           static_cast<int>(static_cast<long>(rows) * (t + 1) / threads));
+    } catch (...) {
+      errors[static_cast<size_t>(t)] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<size_t>(threads - 1));
+  for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
+  run(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
 }
+
+// Rows processed together, so that the chirp rows their GP stencils read stay in cache.
+constexpr int kRowChunk = 16;
 
 }  // namespace
 
@@ -181,9 +206,36 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
 
 void Preprocess(const RadarScan& scan, const PreprocessConfig& config, PreprocessedScan* out_ptr) {
   CheckConfig(config);
-  CheckScan(scan);
+  CheckScanShape(scan);
   const int rows = scan.num_azimuths();
   const int cols = scan.num_bins();
+  const int threads = std::max(1, config.threads);
+  const bool doppler = config.chirp_mode == ChirpMode::kDoppler ||
+                       (config.chirp_mode == ChirpMode::kAuto && scan.has_doppler());
+
+  // Doppler radar: bins whose range lies in [min_range_m, max_range_m].
+  int begin = 0, end = cols;
+  if (doppler) {
+    const double b0 = std::ceil((config.min_range_m - scan.range_offset_m) / scan.resolution_m);
+    const double b1 =
+        std::floor((config.max_range_m - scan.range_offset_m) / scan.resolution_m) + 1;
+    begin = static_cast<int>(std::clamp(b0, 0.0, static_cast<double>(cols)));
+    end = static_cast<int>(std::clamp(b1, 0.0, static_cast<double>(cols)));
+  }
+
+  // First pass: every power finite, and (Doppler) each row's sum over the window for the chirp
+  // means. Summing per row and then over rows in order gives the same double whatever the
+  // thread count (and, for powers read from a PNG, the same as one serial sum: SumRow).
+  std::vector<double> row_sum(static_cast<size_t>(rows), 0.0);
+  std::vector<char> row_ok(static_cast<size_t>(rows), 1);
+  ForRowBlocks(rows, threads, [&](int r0, int r1) {
+    for (int i = r0; i < r1; ++i) {
+      const float* p = scan.power.row(i).data();
+      row_ok[static_cast<size_t>(i)] = AllFinite(p, cols);
+      if (doppler && end > begin) row_sum[static_cast<size_t>(i)] = SumRow(p + begin, end - begin);
+    }
+  });
+  if (std::find(row_ok.begin(), row_ok.end(), 0) != row_ok.end()) ThrowFirstNonFinitePower(scan);
 
   PreprocessedScan& out = *out_ptr;
   out.stamp_us = scan.stamp_us;
@@ -193,26 +245,34 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   out.range_offset_m = scan.range_offset_m;
   out.beta_s = config.doppler.beta_s();
   out.source = scan.source;
-
-  const bool doppler = config.chirp_mode == ChirpMode::kDoppler ||
-                       (config.chirp_mode == ChirpMode::kAuto && scan.has_doppler());
   out.has_doppler = doppler;
   const std::vector<float> blur = GaussianKernel(config.blur_taps, config.blur_sigma_bins);
-  std::vector<float> scratch;
+  const int h = config.blur_taps / 2;
 
   if (!doppler) {
     out.doppler_sign.assign(static_cast<size_t>(rows), config.single_chirp_sign);
     out.bin_begin = 0;
     out.bin_end = cols;
-    out.image = scan.power;
+    out.image.resize(rows, cols);
     out.up.resize(0, 0);
     out.down.resize(0, 0);
-    for (int i = 0; i < rows; ++i) {
-      float* r = out.image.row(i).data();
-      ThresholdRow(r, 0, cols, config.std_factor, /*subtract_mean=*/true);
-      BlurRow(r, 0, cols, blur, &scratch);
-      NormalizeRowMax(r, 0, cols);
-    }
+    ForRowBlocks(rows, threads, [&](int r0, int r1) {
+      thread_local std::vector<float> padded;
+      padded.resize(static_cast<size_t>(cols + 2 * h));
+      for (int i = r0; i < r1; ++i) {
+        const float* x = scan.power.row(i).data();
+        float* y = out.image.row(i).data();
+        const RowMoments m = ComputeRowMoments(x, cols);
+        const auto threshold = static_cast<float>(m.mean + config.std_factor * std::sqrt(m.var));
+        if (h == 0) {
+          SubtractClampRow(x, cols, threshold, y);
+          NormalizeRowMax(y, 0, cols);
+          continue;
+        }
+        ThresholdIntoPadded(x, cols, threshold, h, padded.data());
+        NormalizeByMax(y, cols, BlurPadded(padded.data(), cols, blur, y));
+      }
+    });
     return;
   }
 
@@ -221,13 +281,8 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   for (int i = 0; i < rows; ++i) {
     out.doppler_sign[static_cast<size_t>(i)] = (i % 2 == up_parity) ? kUpChirpSign : kDownChirpSign;
   }
-  // Bins whose range lies in [min_range_m, max_range_m].
-  const double b0 = std::ceil((config.min_range_m - scan.range_offset_m) / scan.resolution_m);
-  const double b1 = std::floor((config.max_range_m - scan.range_offset_m) / scan.resolution_m) + 1;
-  out.bin_begin = static_cast<int>(std::clamp(b0, 0.0, static_cast<double>(cols)));
-  out.bin_end = static_cast<int>(std::clamp(b1, 0.0, static_cast<double>(cols)));
-  const int begin = out.bin_begin;
-  const int end = out.bin_end;
+  out.bin_begin = begin;
+  out.bin_end = end;
   if (end - begin < 2 * config.gp.half_bins + 1) {
     std::ostringstream msg;
     msg << "range window [" << config.min_range_m << ", " << config.max_range_m
@@ -238,27 +293,63 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   const GpChirpInterpolator gp(config.gp);
   const int hr = config.gp.half_rows;
   const int hb = config.gp.half_bins;
+  const int n = end - begin;
+  float mean[2];  // [0] up, [1] down: each chirp's mean over the window
   for (int which = 0; which < 2; ++which) {
     const int parity = which == 0 ? up_parity : 1 - up_parity;
-    MatrixXfRow* img = which == 0 ? &out.up : &out.down;
-    gp.Interpolate(scan.power, parity, WindowMean(scan.power, parity, begin, end), begin, end, img);
-    for (int i = 0; i < rows; ++i) {
-      float* r = img->row(i).data();
-      if (i < hr || i >= rows - hr) {  // GP rows without neighbours on both sides
-        std::fill(r + begin, r + end, 0.0f);
-        continue;
-      }
-      ThresholdRow(r, begin, end, config.std_factor, /*subtract_mean=*/false);
-      BlurRow(r, begin, end, blur, &scratch);
-      NormalizeRowMax(r, begin, end);
-      std::fill(r + begin, r + begin + hb, 0.0f);
-      std::fill(r + end - hb, r + end, 0.0f);
-    }
+    double sum = 0.0;
+    for (int i = parity; i < rows; i += 2) sum += row_sum[static_cast<size_t>(i)];
+    const long count = static_cast<long>((rows - parity + 1) / 2) * n;
+    mean[which] = count > 0 ? static_cast<float>(sum / count) : 0.0f;
   }
+  out.up.resize(rows, cols);
+  out.down.resize(rows, cols);
   out.image.resize(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    out.image.row(i) = (i % 2 == up_parity) ? out.up.row(i) : out.down.row(i);
-  }
+  MatrixXfRow* const img[2] = {&out.up, &out.down};
+
+  // Each row of each chirp image: GP interpolation, threshold at std_factor * std, blur, divide
+  // by the row maximum, zero the hb bins at either end of the window; the rows of the scan's own
+  // chirp are also the registered image. Rows are independent once their chirp rows are loaded.
+  ForRowBlocks(rows, threads, [&](int r0, int r1) {
+    thread_local GpChirpRows chirp[2];  // reused between scans: first touches are costly
+    thread_local std::vector<float> padded;
+    padded.resize(static_cast<size_t>(n + 2 * h));
+    for (int c0 = r0; c0 < r1; c0 += kRowChunk) {
+      const int c1 = std::min(c0 + kRowChunk, r1);
+      for (int which = 0; which < 2; ++which) {
+        const int parity = which == 0 ? up_parity : 1 - up_parity;
+        gp.LoadRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+      }
+      for (int i = c0; i < c1; ++i) {
+        const bool edge = i < hr || i >= rows - hr;  // GP rows without neighbours on both sides
+        for (int which = 0; which < 2; ++which) {
+          float* row = img[which]->row(i).data();
+          std::fill(row, row + begin, 0.0f);
+          std::fill(row + end, row + cols, 0.0f);
+          float* r = row + begin;
+          if (edge) {
+            std::fill(r, r + n, 0.0f);
+          } else {
+            gp.InterpolateRow(chirp[which], i, r);
+            const RowMoments m = ComputeRowMoments(r, n);
+            const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
+            if (h == 0) {
+              SubtractClampRow(r, n, threshold, r);
+              NormalizeRowMax(r, 0, n);
+            } else {
+              ThresholdIntoPadded(r, n, threshold, h, padded.data());
+              NormalizeByMax(r, n, BlurPadded(padded.data(), n, blur, r));
+            }
+            std::fill(r, r + hb, 0.0f);
+            std::fill(r + n - hb, r + n, 0.0f);
+          }
+          if ((i % 2 == up_parity) == (which == 0)) {
+            std::copy(row, row + cols, out.image.row(i).data());
+          }
+        }
+      }
+    }
+  });
 }
 
 }  // namespace threedro::core

@@ -1,0 +1,183 @@
+#include "core/radar/row_filter.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
+// Two builds of each kernel, picked at load time (GNU ifunc): AVX2 doubles the lanes of the
+// baseline SSE2 build. FMA is deliberately not enabled, and each product is its own statement,
+// so no compiler contracts a multiply-add into one rounding.
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+#define THREEDRO_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define THREEDRO_KERNEL_CLONES
+#endif
+
+namespace threedro::core {
+namespace {
+
+// GNU vector extensions: element-wise IEEE operations, split into two halves without AVX.
+typedef float V8f __attribute__((vector_size(32)));
+typedef float V4f __attribute__((vector_size(16)));
+typedef double V4d __attribute__((vector_size(32)));
+typedef std::uint32_t V8u __attribute__((vector_size(32)));
+
+constexpr int kLanes = 8;
+
+}  // namespace
+
+THREEDRO_KERNEL_CLONES
+float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
+                    int width, float* out) {
+  V8f mx = {};
+  int c = 0;
+  // Four independent accumulators hide the latency of the add chain of each element.
+  for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
+    V8f a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (int r = 0; r < num_src; ++r) {
+      const float* s = src[r] + c;
+      const float* w = weights[r];
+      for (int t = 0; t < taps; ++t) {
+        const float wt = w[t];
+        V8f x0, x1, x2, x3;
+        std::memcpy(&x0, s + t, sizeof x0);
+        std::memcpy(&x1, s + t + kLanes, sizeof x1);
+        std::memcpy(&x2, s + t + 2 * kLanes, sizeof x2);
+        std::memcpy(&x3, s + t + 3 * kLanes, sizeof x3);
+        const V8f p0 = wt * x0;
+        const V8f p1 = wt * x1;
+        const V8f p2 = wt * x2;
+        const V8f p3 = wt * x3;
+        a0 += p0;
+        a1 += p1;
+        a2 += p2;
+        a3 += p3;
+      }
+    }
+    std::memcpy(out + c, &a0, sizeof a0);
+    std::memcpy(out + c + kLanes, &a1, sizeof a1);
+    std::memcpy(out + c + 2 * kLanes, &a2, sizeof a2);
+    std::memcpy(out + c + 3 * kLanes, &a3, sizeof a3);
+    mx = mx < a0 ? a0 : mx;
+    mx = mx < a1 ? a1 : mx;
+    mx = mx < a2 ? a2 : mx;
+    mx = mx < a3 ? a3 : mx;
+  }
+  for (; c + kLanes <= width; c += kLanes) {
+    V8f a = {};
+    for (int r = 0; r < num_src; ++r) {
+      const float* s = src[r] + c;
+      const float* w = weights[r];
+      for (int t = 0; t < taps; ++t) {
+        V8f x;
+        std::memcpy(&x, s + t, sizeof x);
+        const V8f p = w[t] * x;
+        a += p;
+      }
+    }
+    std::memcpy(out + c, &a, sizeof a);
+    mx = mx < a ? a : mx;
+  }
+  float m = 0.0f;
+  for (int k = 0; k < kLanes; ++k) m = std::max(m, mx[k]);
+  for (; c < width; ++c) {
+    float a = 0.0f;
+    for (int r = 0; r < num_src; ++r) {
+      const float* s = src[r] + c;
+      const float* w = weights[r];
+      for (int t = 0; t < taps; ++t) {
+        const float p = w[t] * s[t];
+        a += p;
+      }
+    }
+    out[c] = a;
+    m = std::max(m, a);
+  }
+  return m;
+}
+
+THREEDRO_KERNEL_CLONES
+RowMoments ComputeRowMoments(const float* x, int n) {
+  const double shift = x[0];
+  V4d s = {}, q = {};
+  int c = 0;
+  for (; c + 4 <= n; c += 4) {
+    V4f f;
+    std::memcpy(&f, x + c, sizeof f);
+    const V4d d = __builtin_convertvector(f, V4d) - shift;
+    s += d;
+    const V4d d2 = d * d;
+    q += d2;
+  }
+  double s0 = s[0], q0 = q[0];
+  for (; c < n; ++c) {
+    const double d = x[c] - shift;
+    s0 += d;
+    const double d2 = d * d;
+    q0 += d2;
+  }
+  const double sum = s0 + s[1] + s[2] + s[3];
+  const double sq = q0 + q[1] + q[2] + q[3];
+  RowMoments m;
+  m.mean = shift + sum / n;
+  m.var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
+  return m;
+}
+
+THREEDRO_KERNEL_CLONES
+double SumRow(const float* x, int n) {
+  V4d lo = {}, hi = {};
+  int c = 0;
+  for (; c + 8 <= n; c += 8) {
+    V4f f0, f1;
+    std::memcpy(&f0, x + c, sizeof f0);
+    std::memcpy(&f1, x + c + 4, sizeof f1);
+    lo += __builtin_convertvector(f0, V4d);
+    hi += __builtin_convertvector(f1, V4d);
+  }
+  double s0 = lo[0];
+  for (; c < n; ++c) s0 += x[c];
+  return s0 + lo[1] + lo[2] + lo[3] + hi[0] + hi[1] + hi[2] + hi[3];
+}
+
+THREEDRO_KERNEL_CLONES
+bool AllFinite(const float* x, int n) {
+  // A float is NaN or infinite exactly when its exponent bits are all ones.
+  constexpr std::uint32_t kExponent = 0x7f800000u;
+  V8u bad = {};
+  int c = 0;
+  for (; c + kLanes <= n; c += kLanes) {
+    V8u b;
+    std::memcpy(&b, x + c, sizeof b);
+    bad |= (V8u)((b & kExponent) == kExponent);
+  }
+  std::uint32_t any = 0;
+  for (int k = 0; k < kLanes; ++k) any |= bad[k];
+  for (; c < n; ++c) {
+    std::uint32_t b;
+    std::memcpy(&b, x + c, sizeof b);
+    any |= (b & kExponent) == kExponent;
+  }
+  return any == 0;
+}
+
+THREEDRO_KERNEL_CLONES
+void SubtractClampRow(const float* x, int n, float threshold, float* y) {
+  const V8f zero = {};
+  int c = 0;
+  for (; c + kLanes <= n; c += kLanes) {
+    V8f v;
+    std::memcpy(&v, x + c, sizeof v);
+    const V8f d = v - threshold;
+    const V8f r = d < zero ? zero : d;  // std::max(d, 0.0f)
+    std::memcpy(y + c, &r, sizeof r);
+  }
+  for (; c < n; ++c) y[c] = std::max(x[c] - threshold, 0.0f);
+}
+
+THREEDRO_KERNEL_CLONES
+void ScaleRow(float* x, int n, float scale) {
+  for (int c = 0; c < n; ++c) x[c] *= scale;
+}
+
+}  // namespace threedro::core

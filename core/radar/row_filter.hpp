@@ -1,0 +1,41 @@
+// Row kernels of the radar preprocessing (GP interpolation, range blur, row statistics), written
+// for speed but with the exact floating-point operation order of the plain loops they replace:
+// every output element is accumulated in the same sequence of IEEE float/double operations, so
+// results are bit-identical to the scalar reference on every instruction set (no FMA, no
+// reassociation; lanes only run different elements side by side). On x86-64 Linux each kernel
+// is compiled twice (AVX2 and baseline SSE2) and the faster one is chosen when loaded.
+#pragma once
+
+namespace threedro::core {
+
+// out[c] = sum over r in [0, num_src), then t in [0, taps), of weights[r][t] * src[r][c + t],
+// accumulated from 0.0f in exactly that order, for c in [0, width). Returns the maximum of
+// out[0, width) and 0 (as std::max(0.0f, ...) in increasing c would).
+float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
+                    int width, float* out);
+
+// Row mean and unbiased variance in double as ThresholdRow has always computed them: four
+// interleaved partial sums (element c goes to sum c % 4, the tail to sum 0) of x - x[0] and of
+// its square, combined as s0 + s1 + s2 + s3. n >= 1.
+struct RowMoments {
+  double mean = 0.0;
+  double var = 0.0;
+};
+RowMoments ComputeRowMoments(const float* x, int n);
+
+// Sum of x[0, n) in double, as eight interleaved partial sums (element c to sum c % 8, the tail
+// to sum 0) combined in order. For powers read from a PNG (multiples of 2^-31 in [0, 1]) and
+// fewer than 2^22 of them in total, every partial sum is exact, so any order gives the same
+// double as a single serial sum.
+double SumRow(const float* x, int n);
+
+// True when every x[0, n) is finite (no NaN or infinity).
+bool AllFinite(const float* x, int n);
+
+// y[c] = max(x[c] - threshold, 0.0f) for c in [0, n); y may equal x.
+void SubtractClampRow(const float* x, int n, float threshold, float* y);
+
+// x[c] *= scale for c in [0, n).
+void ScaleRow(float* x, int n, float scale);
+
+}  // namespace threedro::core
