@@ -2,7 +2,8 @@
 // write factors/loss_<name>.hpp with a struct `XLoss { explicit XLoss(const LossParams&);
 // template <typename T> T operator()(double psi, const T& m) const; }` returning the pixel's
 // contribution to the score (maximised), include it here and add one line to LossRegistry().
-// See docs/losses.md.
+// Contract: a pixel over empty map (M = 0) contributes 0 and agreement contributes more (the
+// bootstrap's coarse search keeps the best score above 0). See docs/losses.md.
 #pragma once
 
 #include <functional>

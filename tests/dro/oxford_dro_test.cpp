@@ -53,18 +53,23 @@ std::map<core::Time_us, core::Pose2> RunDro(const std::string& dir, const solver
   return poses;
 }
 
-TEST(OxfordDro, RelativeMotionMatchesGroundTruth) {
+// Mean relative translation error per pair (% of the distance travelled) and mean yaw error per
+// pair (rad) with the given loss.
+std::pair<double, double> OxfordErrors(const std::string& loss) {
   const auto dir = testing::SharedData("oxford-2019-01-10-14-36-48-tiny");
-  THREEDRO_REQUIRE_SHARED(dir / "gt" / "radar_odometry.csv");
-  const solvers::DroConfig config =
+  solvers::DroConfig config =
       solvers::LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/oxford.yaml");
-  ASSERT_EQ(config.mode, solvers::DroMode::kDro);
+  EXPECT_EQ(config.mode, solvers::DroMode::kDro);
+  config.loss = loss;
   const auto poses = RunDro(dir.string(), config);
   const auto gt = ReadOxfordGt((dir / "gt" / "radar_odometry.csv").string());
-  ASSERT_EQ(gt.size(), 10u);
+  EXPECT_EQ(gt.size(), 10u);
   double sum_err = 0.0, sum_dist = 0.0, sum_yaw_err = 0.0;
   for (const GtPair& p : gt) {
-    ASSERT_TRUE(poses.count(p.src_us) && poses.count(p.dst_us));
+    if (!poses.count(p.src_us) || !poses.count(p.dst_us)) {
+      ADD_FAILURE() << "no pose for pair " << p.src_us;
+      return {100.0, 1.0};
+    }
     const core::Pose2 rel = poses.at(p.dst_us).Inverse() * poses.at(p.src_us);
     const double et = std::hypot(rel.r_m.x() - p.x, rel.r_m.y() - p.y);
     const double ey = std::abs(std::remainder(rel.yaw_rad - p.yaw, 2 * M_PI));
@@ -76,11 +81,35 @@ TEST(OxfordDro, RelativeMotionMatchesGroundTruth) {
     sum_yaw_err += ey;
   }
   const double pct = 100.0 * sum_err / sum_dist;
-  std::printf("mean translation error %.2f %% of %.2f m; mean yaw error %.5f rad/pair\n", pct,
-              sum_dist, sum_yaw_err / gt.size());
-  EXPECT_LT(pct, 5.0);
-  EXPECT_LT(sum_yaw_err / gt.size(), 0.01);
+  std::printf("%s: mean translation error %.2f %% of %.2f m; mean yaw error %.5f rad/pair\n",
+              loss.c_str(), pct, sum_dist, sum_yaw_err / gt.size());
+  return {pct, sum_yaw_err / gt.size()};
 }
+
+// The configured loss (oxford.yaml: dro_cubic, DRO's own objective).
+TEST(OxfordDro, RelativeMotionMatchesGroundTruth) {
+  THREEDRO_REQUIRE_SHARED(
+      testing::SharedData("oxford-2019-01-10-14-36-48-tiny/gt/radar_odometry.csv"));
+  const auto [pct, yaw] = OxfordErrors("dro_cubic");
+  EXPECT_LT(pct, 5.0);
+  EXPECT_LT(yaw, 0.01);
+}
+
+// The alternative objectives must be usable on real data, not only on synthetic scenes (the
+// least-squares forms once gave 86 % / 81 % here; docs/losses.md).
+class OxfordDroLoss : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(OxfordDroLoss, RelativeMotionMatchesGroundTruth) {
+  THREEDRO_REQUIRE_SHARED(
+      testing::SharedData("oxford-2019-01-10-14-36-48-tiny/gt/radar_odometry.csv"));
+  const auto [pct, yaw] = OxfordErrors(GetParam());
+  EXPECT_LT(pct, 5.0) << GetParam();
+  EXPECT_LT(yaw, 0.01) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Alternatives, OxfordDroLoss,
+                         ::testing::Values("linear", "ls_huber", "ls_cauchy"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 }  // namespace
 }  // namespace threedro
