@@ -1,6 +1,7 @@
 // DRO on a short simulated Boreas-RT suburbs sequence driven by the shared real trajectory:
 // planar velocity RMSE against the simulator's ground truth and the SE(2) end-point drift, modes
-// dro-g and dro-gd. Kept short (20 s) for CI; full-length figures: scripts/dro_results.sh.
+// dro-g and dro-gd. Kept short (20 s) for CI; the 120 s figures in docs/results.md come from
+// scripts/dro_results.sh.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,6 +27,9 @@ Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
   solvers::DroConfig c =
       solvers::LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/boreas_rt.yaml");
   c.mode = mode;
+  // The simulated radar has no lateral Doppler bias; the real RAS6's prior (0.11 m/s) would bias
+  // dro-gd's heading (0.59 % vs 0.12 % drift on 20 s).
+  c.vy_bias_prior_mps = 0.0;
   solvers::DroPipeline dro(c, seq.T_radar_imu().topLeftCorner<3, 3>(), true);
   std::vector<solvers::ScanResult> res;
   dro.SetCallback([&](const solvers::ScanResult& r) { res.push_back(r); });
@@ -81,7 +85,7 @@ TEST(SimulatedDro, SuburbsShort) {
     const Errors e = RunMode(seq, m);
     EXPECT_GT(e.path_m, 50.0);
     EXPECT_LT(e.v_rmse_mps, 0.3) << solvers::DroModeName(m);
-    EXPECT_LT(e.drift_pct, 3.0) << solvers::DroModeName(m);
+    EXPECT_LT(e.drift_pct, 2.0) << solvers::DroModeName(m);
   }
 }
 
