@@ -324,8 +324,8 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
         const bool edge = i < hr || i >= rows - hr;  // GP rows without neighbours on both sides
         for (int which = 0; which < 2; ++which) {
           float* row = img[which]->row(i).data();
-          std::fill(row, row + begin, 0.0f);
-          std::fill(row + end, row + cols, 0.0f);
+          ZeroRow(row, begin);
+          ZeroRow(row + end, cols - end);
           float* r = row + begin;
           if (edge) {
             std::fill(r, r + n, 0.0f);
@@ -344,7 +344,10 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
             std::fill(r + n - hb, r + n, 0.0f);
           }
           if ((i % 2 == up_parity) == (which == 0)) {
-            std::copy(row, row + cols, out.image.row(i).data());
+            float* image_row = out.image.row(i).data();
+            ZeroRow(image_row, begin);
+            std::copy(r, r + n, image_row + begin);
+            ZeroRow(image_row + end, cols - end);
           }
         }
       }

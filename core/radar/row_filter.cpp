@@ -176,6 +176,17 @@ void SubtractClampRow(const float* x, int n, float threshold, float* y) {
 }
 
 THREEDRO_KERNEL_CLONES
+void ZeroRow(float* x, int n) {
+  std::uint32_t any = 0;  // an integer OR reduction, which the compiler vectorises
+  for (int c = 0; c < n; ++c) {
+    std::uint32_t b;
+    std::memcpy(&b, x + c, sizeof b);
+    any |= b;
+  }
+  if (any != 0) std::fill(x, x + n, 0.0f);
+}
+
+THREEDRO_KERNEL_CLONES
 void ScaleRow(float* x, int n, float scale) {
   for (int c = 0; c < n; ++c) x[c] *= scale;
 }

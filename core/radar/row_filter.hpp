@@ -35,6 +35,11 @@ bool AllFinite(const float* x, int n);
 // y[c] = max(x[c] - threshold, 0.0f) for c in [0, n); y may equal x.
 void SubtractClampRow(const float* x, int n, float threshold, float* y);
 
+// Sets x[0, n) to +0.0f, writing only when some element is not already +0.0f: a recycled
+// buffer's out-of-window bins are zero already, and reading them costs about half the memory
+// traffic of rewriting them.
+void ZeroRow(float* x, int n);
+
 // x[c] *= scale for c in [0, n).
 void ScaleRow(float* x, int n, float scale);
 

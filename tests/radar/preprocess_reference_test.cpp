@@ -231,6 +231,14 @@ TEST(PreprocessReference, DopplerBitIdenticalForPngPowersAnyThreads) {
       EXPECT_TRUE(BitEqual(got.image, want.image)) << threads << " threads";
     }
     EXPECT_GT(want.image.maxCoeff(), 0.99f);  // the comparison is not between empty images
+    // Recycled buffers holding anything else (here -0.0 and 0.5) are fully overwritten.
+    got.up.setConstant(-0.0f);
+    got.down.setConstant(0.5f);
+    got.image.setConstant(0.5f);
+    got.image(0, 0) = -0.0f;
+    Preprocess(s, config, &got);
+    EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
+                BitEqual(got.image, want.image));
   }
 }
 
