@@ -89,5 +89,31 @@ TEST(SimulatedDro, SuburbsShort) {
   }
 }
 
+// A straight, accelerating stretch of the real trajectory (t = 244 s: 9.3 -> 17.2 m/s, heading
+// change < 1 deg) driven through the `tunnel` scene: the walls are self-similar along the axis, so
+// the direct term alone cannot see forward motion (dro-g stays near rest from its bootstrap on),
+// while the Doppler term measures it (docs/results.md, tunnel). A simulator that leaked along-axis
+// structure into the tunnel, or a Doppler term that stopped constraining v, fails this.
+TEST(SimulatedDro, StraightTunnelNeedsDoppler) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  core::sim::SimulatorConfig sc;
+  sc.trajectory_csv = traj.string();
+  sc.scene = "tunnel";
+  sc.start_s = 244.0;
+  sc.duration_s = 10.0;
+  const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
+  core::sim::SimulateSequence(sc, dir);
+  const core::Sequence seq = core::Sequence::Open(dir);
+  ASSERT_GT(seq.num_scans(), 30u);
+  const Errors g = RunMode(seq, solvers::DroMode::kDroG);
+  const Errors gd = RunMode(seq, solvers::DroMode::kDroGD);
+  EXPECT_GT(gd.path_m, 60.0);
+  EXPECT_LT(gd.v_rmse_mps, 0.4);
+  EXPECT_LT(gd.drift_pct, 3.0);
+  EXPECT_GT(g.v_rmse_mps, 3.0);  // degenerate: the scene, not the estimator, decides this
+}
+
 }  // namespace
 }  // namespace threedro
