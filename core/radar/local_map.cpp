@@ -32,6 +32,49 @@ void ShiftInPlace(cv::Mat* m, int dr, int dc) {
   }
 }
 
+// Runs body(keys, begin, end, &max) over `threads` threads in interleaved chunks and folds the
+// per-thread maxima into *max.
+template <class Body>
+void ForBlocks(const std::vector<int>& keys, int threads, Body body, float* max) {
+  threads = std::max(1, threads);
+  if (threads == 1 || keys.size() < 64) {
+    body(keys, 0, keys.size(), max);
+    return;
+  }
+  constexpr size_t kChunk = 32;
+  std::atomic<size_t> next(0);
+  std::vector<float> maxima(threads, *max);
+  auto worker = [&](int t) {
+    for (size_t b = next.fetch_add(kChunk); b < keys.size(); b = next.fetch_add(kChunk)) {
+      body(keys, b, std::min(keys.size(), b + kChunk), &maxima[t]);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
+  for (auto& t : pool) t.join();
+  for (float m : maxima) *max = std::max(*max, m);
+}
+
+// Largest value among the cells a shift by (dr, dc) drops (-1 when none is dropped).
+float DroppedMax(const cv::Mat& m, int dr, int dc) {
+  const int n = m.rows;
+  float mx = -1.0f;
+  auto rows = [&](int r0, int r1, int c0, int c1) {
+    for (int r = std::max(0, r0); r < std::min(n, r1); ++r) {
+      const float* p = m.ptr<float>(r);
+      for (int c = std::max(0, c0); c < std::min(n, c1); ++c) mx = std::max(mx, p[c]);
+    }
+  };
+  // new(r, c) = old(r + dr, c + dc): old rows outside [dr, n + dr) and columns outside
+  // [dc, n + dc) are dropped.
+  if (dr > 0) rows(0, dr, 0, n);
+  if (dr < 0) rows(n + dr, n, 0, n);
+  if (dc > 0) rows(0, n, 0, dc);
+  if (dc < 0) rows(0, n, n + dc, n);
+  return mx;
+}
+
 }  // namespace
 
 LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
@@ -44,6 +87,9 @@ LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
   const int n = 2 * half_cells_ + 1;
   raw_ = cv::Mat::zeros(n, n, CV_32F);
   blurred_ = cv::Mat::zeros(n, n, CV_32F);
+  blocks_ = (n + kBlock - 1) / kBlock;
+  refresh_marks_.assign(static_cast<size_t>(blocks_) * blocks_, 0);
+  block_dirty_.assign(refresh_marks_.size(), 0);
 }
 
 Eigen::Vector2d LocalMap::centre_m() const {
@@ -68,6 +114,11 @@ bool LocalMap::Recentre(const Eigen::Vector2d& p) {
   const int dc = static_cast<int>(std::lround((new_oy - origin_y_m_) / res));
   // In place (no 36 MB allocation and first touch per grid): new(r, c) = old(r + dr, c + dc), rows
   // visited in the order that reads each source row before it is overwritten.
+  // The maxima only need a full recount when a cell holding one leaves the grid.
+  if (DroppedMax(raw_, dr, dc) >= raw_max_stored_ ||
+      DroppedMax(blurred_, dr, dc) >= blur_max_stored_) {
+    maxima_valid_ = false;
+  }
   for (cv::Mat* m : {&raw_, &blurred_}) ShiftInPlace(m, dr, dc);
   origin_x_m_ = new_ox;
   origin_y_m_ = new_oy;
@@ -90,153 +141,347 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
                            : config_.max_range_m;
   const double r_min2 = config_.min_range_m * config_.min_range_m, r_max2 = r_max * r_max;
   const double az_step = 2.0 * M_PI / M;
-  const float a = num_updates_ == 0 ? 1.0f : static_cast<float>(config_.alpha);
-
-  // Per row: world -> sensor transform.
-  std::vector<Eigen::Matrix2d> C_s_w(M);
-  std::vector<Eigen::Vector2d> r_s_w(M);
-  for (int i = 0; i < M; ++i) {
-    const Pose2 inv = scan.T_world_sensor[i].Inverse();
-    C_s_w[i] = inv.C();
-    r_s_w[i] = inv.r_m;
-  }
-  const Eigen::Matrix2d C_c_w = T_world_centre.C().transpose();
+  const int n = raw_.rows;
   const Eigen::Vector2d& pc = T_world_centre.r_m;
-  const double inv_res_bins = 1.0 / scan.resolution_m;
-
   const int rc = static_cast<int>(std::lround((pc.x() - origin_x_m_) / res));
   const int cc = static_cast<int>(std::lround((pc.y() - origin_y_m_) / res));
-  const int span = static_cast<int>(std::ceil(r_max / res)) + 1;
-  const int n = raw_.rows;
-  const int row_lo = std::max(0, rc - span), row_hi = std::min(n - 1, rc + span);
-  const int col_lo = std::max(0, cc - span), col_hi = std::min(n - 1, cc + span);
-  const float* img = scan.image->data();
 
-  // Support of the scan: blocks of kBlock cells near a non-zero pixel (dilated to cover the
-  // bilinear interpolation across the azimuth gap, ~1.3 m at 80 m, and the Doppler shift). Cells
-  // outside it sample 0 and only decay, which skips the polar lookup for most of the map.
-  constexpr int kBlock = 10;
-  const int nb = (row_hi - row_lo) / kBlock + 1, mb = (col_hi - col_lo) / kBlock + 1;
-  std::vector<unsigned char> support(static_cast<size_t>(nb) * mb, 0);
-  const int dil = static_cast<int>(std::ceil(3.0 / (kBlock * res)));
+  // Lazy decay (see the header): every cell's true value is decay_ * stored. The low-pass step
+  // m = (1 - a) m + a s becomes decay_ *= (1 - a) and stored += (a / decay_) s, which touches only
+  // the cells with s > 0. The first update copies the scan into the empty grid.
+  if (num_updates_ > 0 && config_.alpha >= 1.0) {  // no memory: every scan replaces the map
+    raw_.setTo(0.0f);
+    blurred_.setTo(0.0f);
+    decay_ = 1.0;
+    raw_max_stored_ = blur_max_stored_ = 0.0f;
+    num_updates_ = 0;
+  }
+  const bool first = num_updates_ == 0;
+  const double a = first ? 1.0 : config_.alpha;
+  if (!first) decay_ *= (1.0 - a);
+  const float inc = static_cast<float>(first ? 1.0 : a / decay_);
+
+  std::vector<int> dirty;  // blocks whose raw cells changed
+  // Cells nearer than min_range_m to the sensor are not updated (as in the reference): keep their
+  // true value by undoing this scan's decay.
+  if (!first) {
+    const int span = static_cast<int>(std::ceil(config_.min_range_m / res)) + 1;
+    const float undo = static_cast<float>(1.0 / (1.0 - a));
+    for (int r = std::max(0, rc - span); r <= std::min(n - 1, rc + span); ++r) {
+      float* out = raw_.ptr<float>(r);
+      const double dx = origin_x_m_ + r * res - pc.x();
+      for (int c = std::max(0, cc - span); c <= std::min(n - 1, cc + span); ++c) {
+        const double dy = origin_y_m_ + c * res - pc.y();
+        if (dx * dx + dy * dy < r_min2 && out[c] != 0.0f) {
+          out[c] *= undo;
+          raw_max_stored_ = std::max(raw_max_stored_, out[c]);
+          const int key = (r / kBlock) * blocks_ + c / kBlock;
+          if (!block_dirty_[key]) {
+            block_dirty_[key] = 1;
+            dirty.push_back(key);
+          }
+        }
+      }
+    }
+  }
+
+  // Every row as a ray in the world: origin, direction, Doppler range shift. Row M is row 0 again,
+  // placed one row interval after row M - 1 so that the seam gap is as thin as the others.
+  struct Ray {
+    double px, py, ux, uy, shift;
+  };
+  std::vector<Ray> rays(M + 1);
   for (int i = 0; i < M; ++i) {
-    const float* row = img + static_cast<size_t>(i) * B;
     const Pose2& T = scan.T_world_sensor[i];
     const double az = scan.azimuth0_rad + i * az_step;
     const Eigen::Vector2d u = T.C() * Eigen::Vector2d(std::cos(az), std::sin(az));
-    int last_b = -1, last_c = -1;
-    for (int j = 0; j < B; ++j) {
-      if (row[j] <= 0.0f) continue;
-      const double range = j * scan.resolution_m + scan.range_offset_m;
-      if (range > r_max + 3.0) break;
-      const Eigen::Vector2d p = T.r_m + u * range;
-      const int br = static_cast<int>(std::floor(((p.x() - origin_x_m_) / res - row_lo) / kBlock));
-      const int bc = static_cast<int>(std::floor(((p.y() - origin_y_m_) / res - col_lo) / kBlock));
-      if (br == last_b && bc == last_c) continue;
-      last_b = br;
-      last_c = bc;
-      for (int a = std::max(0, br - dil); a <= std::min(nb - 1, br + dil); ++a) {
-        for (int b = std::max(0, bc - dil); b <= std::min(mb - 1, bc + dil); ++b) {
-          support[static_cast<size_t>(a) * mb + b] = 1;
-        }
-      }
-    }
+    rays[i] = {T.r_m.x(), T.r_m.y(), u.x(), u.y(),
+               scan.range_shift_m.empty() ? 0.0 : scan.range_shift_m[i]};
+  }
+  {
+    const Pose2& Ta = scan.T_world_sensor[M > 1 ? M - 2 : 0];
+    const Pose2& Tb = scan.T_world_sensor[M - 1];
+    const Pose2 step = Ta.Inverse() * Tb;  // one row interval of motion
+    const Pose2 T = Tb * step;
+    const Eigen::Vector2d u =
+        T.C() * Eigen::Vector2d(std::cos(scan.azimuth0_rad), std::sin(scan.azimuth0_rad));
+    rays[M] = {T.r_m.x(), T.r_m.y(), u.x(), u.y(), rays[0].shift};
+  }
+  const float* img = scan.image->data();
+  const double inv_res_bins = 1.0 / scan.resolution_m;
+  const double off = scan.range_offset_m, bin_m = scan.resolution_m;
+  // Bins beyond the update range (plus the largest Doppler shift) never reach a cell.
+  // Cells are selected by their distance from the centre, pixels by their range from their own
+  // row's position: the two differ by up to the spread of the row positions.
+  double max_shift_m = 0.0, spread_m = 0.0;
+  for (const Ray& r : rays) {
+    max_shift_m = std::max(max_shift_m, std::abs(r.shift));
+    spread_m = std::max(spread_m, std::hypot(r.px - pc.x(), r.py - pc.y()));
+  }
+  const int bins_used = std::min(
+      B, static_cast<int>(std::ceil((r_max + spread_m + 2.0 + max_shift_m - off) / bin_m)) + 2);
+  const int threads = std::max(1, std::min(config_.threads, 8));
+  if (static_cast<int>(thread_marks_.size()) < threads) {
+    thread_marks_.resize(threads, std::vector<unsigned char>(refresh_marks_.size(), 0));
+    thread_dirty_.resize(threads);
   }
 
-  // The rows of the grid are independent: blocks of rows go to the worker threads.
-  const double ccw00 = C_c_w(0, 0), ccw01 = C_c_w(0, 1), ccw10 = C_c_w(1, 0), ccw11 = C_c_w(1, 1);
-  const double az0 = scan.azimuth0_rad;
-  const double inv_az_step = 1.0 / az_step;
-  const bool has_shift = !scan.range_shift_m.empty();
-  auto update_rows = [&](int r_begin, int r_end) {
-    for (int r = r_begin; r < r_end; ++r) {
-      float* out = raw_.ptr<float>(r);
-      const double x = origin_x_m_ + r * res;
-      const double dx = x - pc.x();
-      const double dx2 = dx * dx;
-      if (dx2 > r_max2) continue;
-      // Columns of the chord of the outer circle (one cell of slack; the exact test is below).
-      const double half_m = std::sqrt(r_max2 - dx2);
-      const int c_a =
-          std::max(col_lo, static_cast<int>(std::floor((pc.y() - half_m - origin_y_m_) / res)) - 1);
-      const int c_b =
-          std::min(col_hi, static_cast<int>(std::ceil((pc.y() + half_m - origin_y_m_) / res)) + 1);
-      const unsigned char* sup = support.data() + static_cast<size_t>((r - row_lo) / kBlock) * mb;
-      for (int c = c_a; c <= c_b; ++c) {
-        const double y = origin_y_m_ + c * res;
-        const double dy = y - pc.y();
-        const double d2 = dx2 + dy * dy;
-        if (d2 < r_min2 || d2 > r_max2) continue;
-        if (!sup[(c - col_lo) / kBlock]) {
-          out[c] *= (1.0f - a);
-          continue;
+  // Turning in the sense of the radar's rotation, the end of a scan sweeps past its start: the
+  // first gaps and the last ones then cover the same wedge, and the cell keeps the end's (newer)
+  // observation. theta: unwrapped world direction of each ray.
+  std::vector<double> theta(M + 1, 0.0);
+  for (int k = 1; k <= M; ++k) {
+    const Ray& p = rays[k - 1];
+    const Ray& q = rays[k];
+    theta[k] = theta[k - 1] + std::atan2(p.ux * q.uy - p.uy * q.ux, p.ux * q.ux + p.uy * q.uy);
+  }
+  const double overlap_rad = theta[M] - 2.0 * M_PI;
+  int end_first = M, start_gaps = 0;  // gaps [end_first, M) overlap gaps [0, start_gaps)
+  if (overlap_rad > 0.0) {
+    while (end_first > 0 && theta[end_first] > 2.0 * M_PI) --end_first;
+    while (start_gaps < M && theta[start_gaps] < overlap_rad) ++start_gaps;
+  }
+  auto in_end_region = [&](double x, double y) {
+    const Ray& a = rays[end_first];
+    const Ray& b = rays[M];
+    return a.ux * (y - a.py) - a.uy * (x - a.px) >= 0.0 &&
+           b.ux * (y - b.py) - b.uy * (x - b.px) < 0.0 &&
+           b.ux * (x - b.px) + b.uy * (y - b.py) > 0.0;
+  };
+  // Gap k (rows k and k + 1) owns the cells left of ray k and right of ray k + 1: the gaps
+  // partition the plane around the sensor, so each cell is sampled once, from the two rows it lies
+  // between, at its exact range from each row's position. Only the bin runs where either row is
+  // non-zero are visited; everything else keeps its (lazily decayed) value.
+  auto process_gaps = [&](int t, int k_begin, int k_end, float* raw_max) {
+    std::vector<unsigned char>& marks = thread_marks_[t];
+    std::vector<int>& my_dirty = thread_dirty_[t];
+    std::vector<std::pair<double, double>> runs;  // range intervals along ray k
+    for (int k = k_begin; k < k_end; ++k) {
+      const Ray& ra = rays[k];
+      const Ray& rb = rays[k + 1];
+      const float* row_a = img + static_cast<size_t>(k) * B;
+      const float* row_b = img + static_cast<size_t>(k + 1 == M ? 0 : k + 1) * B;
+      const double gap_rad =
+          std::atan2(ra.ux * rb.uy - ra.uy * rb.ux, ra.ux * rb.ux + ra.uy * rb.uy);
+      if (!(gap_rad > 0.0)) continue;
+      const double inv_gap = 1.0 / gap_rad;
+      // Ranges along ray k of a pixel of ray k + 1 differ by at most the distance of the origins.
+      const double margin = std::hypot(rb.px - ra.px, rb.py - ra.py) + 1e-6;
+      runs.clear();
+      auto add = [&](double lo, double hi) {
+        if (hi <= config_.min_range_m - spread_m - 1.0 || lo >= r_max + spread_m + 1.0 + margin) {
+          return;
         }
-        // The row this cell's azimuth falls on (in the centre frame), then the exact polar
-        // coordinates in that row's sensor frame.
-        const double dcx = ccw00 * dx + ccw01 * dy, dcy = ccw10 * dx + ccw11 * dy;
-        const double fi = (std::atan2(dcy, dcx) - az0) * inv_az_step;
-        int i = static_cast<int>(std::floor(fi + 0.5)) % M;
-        if (i < 0) i += M;
-        const Eigen::Matrix2d& C = C_s_w[i];
-        const double sx = C(0, 0) * x + C(0, 1) * y + r_s_w[i].x();
-        const double sy = C(1, 0) * x + C(1, 1) * y + r_s_w[i].y();
-        const double range = std::sqrt(sx * sx + sy * sy);
-        double frow = (std::atan2(sy, sx) - az0) * inv_az_step;
-        frow -= M * std::floor(frow / M);  // [0, M)
-        const double shift = has_shift ? scan.range_shift_m[i] : 0.0;
-        const double fbin = (range + shift - scan.range_offset_m) * inv_res_bins;
-        float sample = 0.0f;
-        if (fbin >= 0.0 && fbin < B - 1) {
-          const int i0 = std::min(static_cast<int>(frow), M - 1);
-          const int i1 = (i0 + 1) % M;  // wrap: the last row meets the first
-          const int b0 = static_cast<int>(fbin);
-          const float fr = static_cast<float>(frow - i0), fb = static_cast<float>(fbin - b0);
-          const float* p0 = img + static_cast<size_t>(i0) * B + b0;
-          const float* p1 = img + static_cast<size_t>(i1) * B + b0;
-          const float v0 = p0[0] + fb * (p0[1] - p0[0]);
-          const float v1 = p1[0] + fb * (p1[1] - p1[0]);
-          sample = v0 + fr * (v1 - v0);
+        if (!runs.empty() && lo <= runs.back().second) {
+          runs.back().second = std::max(runs.back().second, hi);
+        } else {
+          runs.emplace_back(lo, hi);
         }
-        out[c] = (1.0f - a) * out[c] + a * sample;
+      };
+      // The two rows' intervals, merged in order of their start.
+      int ja = 0, jb = 0;
+      const double sa = off - ra.shift, sb = off - rb.shift - margin;
+      for (;;) {
+        while (ja < bins_used && row_a[ja] <= 0.0f) ++ja;
+        while (jb < bins_used && row_b[jb] <= 0.0f) ++jb;
+        if (ja >= bins_used && jb >= bins_used) break;
+        const double la = ja < bins_used ? (ja - 1) * bin_m + sa : 1e300;
+        const double lb = jb < bins_used ? (jb - 1) * bin_m + sb : 1e300;
+        if (la <= lb) {
+          add(la, (ja + 1) * bin_m + sa);
+          ++ja;
+        } else {
+          add(lb, (jb + 1) * bin_m + sb + 2.0 * margin);
+          ++jb;
+        }
+      }
+      for (const auto& run : runs) {
+        const double lo = std::max(run.first, 0.0), hi = run.second;
+        // Bounding box of the run's quad (the arc's bulge is under 3 mm at 80 m), one cell wider.
+        double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+        for (const Ray* r : {&ra, &rb}) {
+          for (double d : {lo - margin, hi + margin}) {
+            const double x = r->px + r->ux * d, y = r->py + r->uy * d;
+            xmin = std::min(xmin, x);
+            xmax = std::max(xmax, x);
+            ymin = std::min(ymin, y);
+            ymax = std::max(ymax, y);
+          }
+        }
+        const int gr0 = std::max(0, static_cast<int>(std::floor((xmin - origin_x_m_) / res)));
+        const int gr1 = std::min(n - 1, static_cast<int>(std::ceil((xmax - origin_x_m_) / res)));
+        const int gc0 = std::max(0, static_cast<int>(std::floor((ymin - origin_y_m_) / res)));
+        const int gc1 = std::min(n - 1, static_cast<int>(std::ceil((ymax - origin_y_m_) / res)));
+        const double lo2 = lo * lo, hi2 = hi * hi;
+        for (int r = gr0; r <= gr1; ++r) {
+          float* out = raw_.ptr<float>(r);
+          const double x = origin_x_m_ + r * res;
+          const double ex = x - ra.px, fx = x - rb.px, dx = x - pc.x();
+          // Columns between the two rays on this grid row (one cell of slack; the exact side
+          // tests below decide).
+          double ylo = -1e300, yhi = 1e300;
+          if (ra.ux > 1e-9) ylo = std::max(ylo, ra.py + ra.uy * ex / ra.ux);
+          if (ra.ux < -1e-9) yhi = std::min(yhi, ra.py + ra.uy * ex / ra.ux);
+          if (rb.ux > 1e-9) yhi = std::min(yhi, rb.py + rb.uy * fx / rb.ux);
+          if (rb.ux < -1e-9) ylo = std::max(ylo, rb.py + rb.uy * fx / rb.ux);
+          int c_first = gc0, c_last = gc1;
+          if (ylo > -1e299) {
+            c_first =
+                std::max(c_first, static_cast<int>(std::floor((ylo - origin_y_m_) / res)) - 1);
+          }
+          if (yhi < 1e299) {
+            c_last = std::min(c_last, static_cast<int>(std::ceil((yhi - origin_y_m_) / res)) + 1);
+          }
+          for (int c = c_first; c <= c_last; ++c) {
+            const double y = origin_y_m_ + c * res;
+            const double ey = y - ra.py;
+            const double cross_a = ra.ux * ey - ra.uy * ex;
+            if (cross_a < 0.0) continue;
+            const double fy = y - rb.py;
+            if (rb.ux * fy - rb.uy * fx >= 0.0) continue;
+            if (k < start_gaps && in_end_region(x, y)) continue;
+            const double range2_a = ex * ex + ey * ey;
+            if (range2_a < lo2 || range2_a >= hi2) continue;
+            const double dot_a = ra.ux * ex + ra.uy * ey;
+            if (dot_a <= 0.0) continue;
+            const double dy = y - pc.y();
+            const double d2 = dx * dx + dy * dy;
+            if (d2 < r_min2 || d2 > r_max2) continue;
+            // Fraction of the way from row k to row k + 1 (angle at row k's origin; tiny, so
+            // atan's series), and the bin on each row at that row's own range.
+            const double tq = cross_a / dot_a;
+            const double ang = tq * (1.0 + tq * tq * (-1.0 / 3.0 + tq * tq * 0.2));
+            const float fr = static_cast<float>(std::min(1.0, std::max(0.0, ang * inv_gap)));
+            const double fb_a = (std::sqrt(range2_a) - sa) * inv_res_bins;
+            const double fb_b = (std::sqrt(fx * fx + fy * fy) + rb.shift - off) * inv_res_bins;
+            float va = 0.0f, vb = 0.0f;
+            if (fb_a >= 0.0 && fb_a < B - 1) {
+              const int b0 = static_cast<int>(fb_a);
+              const float w = static_cast<float>(fb_a - b0);
+              va = row_a[b0] + w * (row_a[b0 + 1] - row_a[b0]);
+            }
+            if (fb_b >= 0.0 && fb_b < B - 1) {
+              const int b0 = static_cast<int>(fb_b);
+              const float w = static_cast<float>(fb_b - b0);
+              vb = row_b[b0] + w * (row_b[b0 + 1] - row_b[b0]);
+            }
+            const float sample = va + fr * (vb - va);
+            if (sample > 0.0f) {
+              out[c] += inc * sample;
+              *raw_max = std::max(*raw_max, out[c]);
+              const int key = (r / kBlock) * blocks_ + c / kBlock;
+              if (!marks[key]) {
+                marks[key] = 1;
+                my_dirty.push_back(key);
+              }
+            }
+          }
+        }
       }
     }
   };
-  const int threads = std::max(1, config_.threads);
   if (threads == 1) {
-    update_rows(row_lo, row_hi + 1);
+    process_gaps(0, 0, M, &raw_max_stored_);
   } else {
-    // Interleaved chunks balance the uneven support.
-    constexpr int kChunk = 32;
-    std::atomic<int> next(row_lo);
-    auto worker = [&] {
-      for (int r0 = next.fetch_add(kChunk); r0 <= row_hi; r0 = next.fetch_add(kChunk)) {
-        update_rows(r0, std::min(row_hi + 1, r0 + kChunk));
-      }
-    };
+    std::vector<float> maxima(threads, raw_max_stored_);
     std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+    for (int t = 1; t < threads; ++t) {
+      pool.emplace_back(process_gaps, t, M * t / threads, M * (t + 1) / threads, &maxima[t]);
+    }
+    process_gaps(0, 0, M / threads, &maxima[0]);
+    for (auto& th : pool) th.join();
+    for (float m : maxima) raw_max_stored_ = std::max(raw_max_stored_, m);
+  }
+  for (int t = 0; t < threads; ++t) {
+    for (int key : thread_dirty_[t]) {
+      thread_marks_[t][key] = 0;
+      if (!block_dirty_[key]) {
+        block_dirty_[key] = 1;
+        dirty.push_back(key);
+      }
+    }
+    thread_dirty_[t].clear();
   }
   ++num_updates_;
+  RefreshBlurred(dirty);
+  if (decay_ < 1e-6) FoldDecay();
+}
 
-  // Refresh the blurred copy where the map changed (3x3 Gaussian, sigma 0.8 as torchvision's
-  // default for a 3-tap kernel), one cell wider so that the border reads its neighbours.
-  const cv::Rect roi(cv::Point(std::max(0, col_lo - 1), std::max(0, row_lo - 1)),
-                     cv::Point(std::min(n, col_hi + 2), std::min(n, row_hi + 2)));
-  cv::GaussianBlur(raw_(roi), blurred_(roi), cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REFLECT_101);
-  double raw_max = 0.0, blur_max = 0.0;
-  cv::minMaxLoc(raw_(roi), nullptr, &raw_max);
-  cv::minMaxLoc(blurred_(roi), nullptr, &blur_max);
-  scale_ = blur_max > 0.0 ? static_cast<float>(raw_max / blur_max) : 1.0f;
+void LocalMap::RefreshBlurred(const std::vector<int>& dirty) {
+  // The blurred copy changes within one cell of a changed raw cell: refresh the changed blocks and
+  // their neighbours (3x3 Gaussian, sigma 0.8 as torchvision's default for a 3-tap kernel).
+  const int nb = blocks_;
+  std::vector<int> keys;
+  for (int key : dirty) {
+    block_dirty_[key] = 0;
+    const int br = key / nb, bc = key % nb;
+    for (int a = std::max(0, br - 1); a <= std::min(nb - 1, br + 1); ++a) {
+      for (int b = std::max(0, bc - 1); b <= std::min(nb - 1, bc + 1); ++b) {
+        const int k = a * nb + b;
+        if (!refresh_marks_[k]) {
+          refresh_marks_[k] = 1;
+          keys.push_back(k);
+        }
+      }
+    }
+  }
+  for (int k : keys) refresh_marks_[k] = 0;
+  const int n = raw_.rows;
+  const float w1 = static_cast<float>(std::exp(-1.0 / (2.0 * 0.8 * 0.8)));
+  const float k1 = w1 / (1.0f + 2.0f * w1), k0 = 1.0f / (1.0f + 2.0f * w1);
+  auto blur_block = [&](int key, float* mx) {
+    const int r0 = std::max(1, (key / nb) * kBlock),
+              r1 = std::min(n - 1, (key / nb) * kBlock + kBlock);
+    const int c0 = std::max(1, (key % nb) * kBlock),
+              c1 = std::min(n - 1, (key % nb) * kBlock + kBlock);
+    for (int r = r0; r < r1; ++r) {
+      const float* up = raw_.ptr<float>(r - 1);
+      const float* mid = raw_.ptr<float>(r);
+      const float* dn = raw_.ptr<float>(r + 1);
+      float* out = blurred_.ptr<float>(r);
+      for (int c = c0; c < c1; ++c) {
+        const float h0 = k1 * (up[c - 1] + up[c + 1]) + k0 * up[c];
+        const float h1 = k1 * (mid[c - 1] + mid[c + 1]) + k0 * mid[c];
+        const float h2 = k1 * (dn[c - 1] + dn[c + 1]) + k0 * dn[c];
+        out[c] = k1 * (h0 + h2) + k0 * h1;
+        *mx = std::max(*mx, out[c]);
+      }
+    }
+  };
+  ForBlocks(
+      keys, config_.threads,
+      [&](const std::vector<int>& ks, size_t b, size_t e, float* mx) {
+        for (size_t k = b; k < e; ++k) blur_block(ks[k], mx);
+      },
+      &blur_max_stored_);
+  if (!maxima_valid_) {
+    // After a shift cells left the grid: the maxima are recomputed over what is left.
+    double rmax = 0.0, bmax = 0.0;
+    cv::minMaxLoc(raw_, nullptr, &rmax);
+    cv::minMaxLoc(blurred_, nullptr, &bmax);
+    raw_max_stored_ = static_cast<float>(rmax);
+    blur_max_stored_ = static_cast<float>(bmax);
+    maxima_valid_ = true;
+  }
+}
+
+void LocalMap::FoldDecay() {
+  const float g = static_cast<float>(decay_);
+  raw_ *= g;
+  blurred_ *= g;
+  raw_max_stored_ *= g;
+  blur_max_stored_ *= g;
+  decay_ = 1.0;
 }
 
 void LocalMap::Clear() {
   raw_.setTo(0.0f);
   blurred_.setTo(0.0f);
+  decay_ = 1.0;
+  raw_max_stored_ = blur_max_stored_ = 0.0f;
+  maxima_valid_ = true;
   num_updates_ = 0;
   anchored_ = false;
-  scale_ = 1.0f;
 }
 
 MapView LocalMap::RegistrationView() const {
@@ -248,7 +493,7 @@ MapView LocalMap::RegistrationView() const {
   v.origin_x_m = origin_x_m_;
   v.origin_y_m = origin_y_m_;
   v.resolution_m = config_.resolution_m;
-  v.scale = scale_;
+  v.scale = scale();
   return v;
 }
 
@@ -261,11 +506,12 @@ float Sample(const cv::Mat& m, double ox, double oy, double res, const Eigen::Ve
 }  // namespace
 
 float LocalMap::RawAt(const Eigen::Vector2d& p) const {
-  return Sample(raw_, origin_x_m_, origin_y_m_, config_.resolution_m, p);
+  return static_cast<float>(decay_) *
+         Sample(raw_, origin_x_m_, origin_y_m_, config_.resolution_m, p);
 }
 
 float LocalMap::RegistrationAt(const Eigen::Vector2d& p) const {
-  return scale_ * Sample(blurred_, origin_x_m_, origin_y_m_, config_.resolution_m, p);
+  return scale() * Sample(blurred_, origin_x_m_, origin_y_m_, config_.resolution_m, p);
 }
 
 }  // namespace threedro::core

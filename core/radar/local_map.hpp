@@ -9,6 +9,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -61,10 +63,13 @@ class LocalMap {
   // Returns true when it shifted.
   bool Recentre(const Eigen::Vector2d& p_world_m);
 
-  // Blends the scan into every cell between min_range_m and the update range of
-  // T_world_centre.r_m (recentring first). Each cell is mapped back into the sensor frame of the
-  // row whose azimuth it lies on (poses per row) and the polar image is sampled bilinearly. The
-  // first update copies the scan; later ones low-pass filter. Then refreshes the blurred copy.
+  // Blends the scan into the cells between min_range_m and the update range of
+  // T_world_centre.r_m (recentring first): m = (1 - alpha) m + alpha s, the first update copies.
+  // Each cell is sampled from the two rows whose rays (each from its own pose) it lies between,
+  // at its exact range from each row's position with that row's Doppler shift, interpolated by
+  // its angle between the rays. Every cell decays (lazily, see decay()) except those nearer than
+  // min_range_m, which keep their value; only the cells with a non-zero sample are visited. Then
+  // refreshes the blurred copy where the map changed. docs/conventions.md, "Local map update".
   void Update(const PlacedScan& scan, const Pose2& T_world_centre);
 
   // Forgets everything (the grid stays allocated).
@@ -76,8 +81,15 @@ class LocalMap {
   float RawAt(const Eigen::Vector2d& p_world_m) const;
   float RegistrationAt(const Eigen::Vector2d& p_world_m) const;
 
-  const cv::Mat& raw() const { return raw_; }          // CV_32F
-  const cv::Mat& blurred() const { return blurred_; }  // CV_32F, not yet scaled
+  // The grids as stored (CV_32F): the true map is decay() times these (lazy decay, below).
+  const cv::Mat& raw() const { return raw_; }
+  const cv::Mat& blurred() const { return blurred_; }  // not yet renormalised
+  double decay() const { return decay_; }
+  // Renormalisation times decay: the registration value is scale() * blurred().
+  float scale() const {
+    return blur_max_stored_ > 0.0f ? static_cast<float>(raw_max_stored_ / blur_max_stored_ * decay_)
+                                   : static_cast<float>(decay_);
+  }
   Eigen::Vector2d origin_m() const { return {origin_x_m_, origin_y_m_}; }
   Eigen::Vector2d centre_m() const;
 
@@ -86,7 +98,18 @@ class LocalMap {
   int half_cells_ = 0;  // grid is (2 half + 1)^2
   cv::Mat raw_, blurred_;
   double origin_x_m_ = 0.0, origin_y_m_ = 0.0;
-  float scale_ = 1.0f;
+  // Lazy decay: the true value of a cell is decay_ * stored, so a scan only touches the cells it
+  // samples non-zero; decay_ is folded into the grids before it underflows precision.
+  double decay_ = 1.0;
+  float raw_max_stored_ = 0.0f, blur_max_stored_ = 0.0f;  // over the whole grid
+  bool maxima_valid_ = true;
+  static constexpr int kBlock = 4;  // granularity of the blurred copy's refresh, in cells
+  int blocks_ = 0;                  // blocks per grid side
+  std::vector<unsigned char> refresh_marks_, block_dirty_;
+  std::vector<std::vector<unsigned char>> thread_marks_;  // per worker: blocks it changed
+  std::vector<std::vector<int>> thread_dirty_;
+  void RefreshBlurred(const std::vector<int>& dirty);
+  void FoldDecay();
   int num_updates_ = 0;
   bool anchored_ = false;
 };

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
 namespace threedro::core {
 namespace {
 
@@ -72,10 +77,95 @@ TEST(LocalMap, LowPassFilterAndRenormalisedBlur) {
   cv::minMaxLoc(map.raw(), nullptr, &raw_max);
   cv::minMaxLoc(map.blurred(), nullptr, &blur_max);
   EXPECT_LT(blur_max, raw_max);
-  EXPECT_NEAR(map.RegistrationView().scale * blur_max, raw_max, 1e-6);
+  // Stored grids carry the lazy decay: true = decay() * stored.
+  EXPECT_NEAR(map.RegistrationView().scale * blur_max, map.decay() * raw_max, 1e-6);
   EXPECT_GT(map.RegistrationAt(p + Eigen::Vector2d(0.1, 0.1)), 0.0f);
   // Cells nearer than min_range are never touched.
   EXPECT_EQ(map.RawAt(Eigen::Vector2d(1.0, 1.0)), 0.0f);
+}
+
+// A scan that is non-zero everywhere, taken while moving, turning and with alternating Doppler
+// shifts, must land exactly once in every cell of the update annulus: the gaps between rows
+// partition the plane. Turning left, the end of the scan overlaps its start (kept once); turning
+// right, the beam misses a wedge of the scan's yaw change (left untouched, never doubled).
+TEST(LocalMap, UniformScanLandsOnceInEveryAnnulusCell) {
+  for (const double yaw_per_row : {0.3e-3, -0.3e-3}) {
+    Scene sc;
+    sc.image.setConstant(1.0f);
+    LocalMapConfig c = SmallMap();
+    c.update_range_m = 60.0;
+    LocalMap map(c);
+    PlacedScan s = sc.placed(Pose2{});
+    for (int i = 0; i < kRows; ++i) {
+      s.T_world_sensor[i].yaw_rad = yaw_per_row * i;              // 0.12 rad over the scan
+      s.T_world_sensor[i].r_m = Eigen::Vector2d(0.012 * i, 0.0);  // 4.8 m over the scan
+    }
+    s.range_shift_m.resize(kRows);
+    for (int i = 0; i < kRows; ++i) s.range_shift_m[i] = i % 2 ? 0.4 : -0.4;
+    const Pose2 centre = s.T_world_sensor[kRows / 2];
+    map.Update(s, centre);
+    const cv::Mat& raw = map.raw();
+    int inside = 0, ones = 0, zeros = 0;
+    for (int r = 0; r < raw.rows; ++r) {
+      for (int col = 0; col < raw.cols; ++col) {
+        const Eigen::Vector2d p = map.origin_m() + Eigen::Vector2d(r, col) * c.resolution_m;
+        const double d = (p - centre.r_m).norm();
+        const float v = raw.at<float>(r, col);
+        if (d > c.min_range_m + 0.01 && d < c.update_range_m - 0.01) {
+          ++inside;
+          if (std::abs(v - 1.0f) <= 1e-6f) ++ones;
+          if (v == 0.0f) ++zeros;
+        } else if (d < c.min_range_m - 0.01 || d > c.update_range_m + 0.01) {
+          EXPECT_EQ(v, 0.0f) << "outside the annulus at " << p.transpose();
+        }
+      }
+    }
+    EXPECT_GT(inside, 1000000);
+    EXPECT_EQ(ones + zeros, inside) << "a cell was counted twice or partly";
+    if (yaw_per_row > 0) {
+      EXPECT_EQ(zeros, 0);
+    } else {
+      const double wedge = 0.12 / (2 * M_PI) * inside;  // the missed wedge
+      EXPECT_GT(zeros, 0.5 * wedge);
+      EXPECT_LT(zeros, 1.5 * wedge);
+    }
+  }
+}
+
+// Lazy decay (and its periodic fold into the grids) is the explicit low-pass filter: after scans
+// s_0..s_N-1 a cell holds sum_k w_k m_k, m_k the cell of a fresh map given s_k alone.
+TEST(LocalMap, LazyDecayIsTheExplicitLowPassFilter) {
+  LocalMapConfig c = SmallMap();
+  c.alpha = 0.5;  // the fold happens after 20 updates
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Scene> scenes(26);
+  for (auto& sc : scenes) {
+    for (int k = 0; k < 4000; ++k) sc.image(rng() % kRows, rng() % kBins) = u(rng);
+  }
+  const Pose2 T{0.2, Eigen::Vector2d(1.0, 2.0)};
+  LocalMap map(c);
+  std::vector<std::unique_ptr<LocalMap>> single;
+  for (auto& sc : scenes) {
+    map.Update(sc.placed(T), T);
+    single.push_back(std::make_unique<LocalMap>(c));
+    single.back()->Update(sc.placed(T), T);
+  }
+  std::uniform_real_distribution<double> pos(-60.0, 60.0);
+  int checked = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector2d p = T.r_m + Eigen::Vector2d(pos(rng), pos(rng));
+    double expected = 0.0;
+    const int N = static_cast<int>(scenes.size());
+    for (int j = 0; j < N; ++j) {
+      const double w = (j == 0 ? 1.0 : c.alpha) * std::pow(1.0 - c.alpha, N - 1 - j);
+      expected += w * single[j]->RawAt(p);
+    }
+    if (expected > 1e-3) ++checked;
+    EXPECT_NEAR(map.RawAt(p), expected, 1e-5 + 1e-5 * expected);
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_LT(map.decay(), 1.0);
 }
 
 TEST(LocalMap, RecentreKeepsWorldContent) {

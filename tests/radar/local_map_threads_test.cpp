@@ -1,6 +1,8 @@
-// The threaded map update must give exactly the single-threaded grid (rows are independent).
+// The threaded map update must give exactly the single-threaded grid (the gaps between rows are
+// independent), and the incremental refresh of the blurred copy must equal a full blur.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "core/radar/local_map.hpp"
@@ -40,6 +42,17 @@ TEST(LocalMapThreads, SameGridAsOneThreadThroughUpdatesAndRecentres) {
   EXPECT_EQ(cv::norm(one.raw(), two.raw(), cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(one.blurred(), two.blurred(), cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(one.raw(), cv::NORM_INF), 0.1);  // the scans did land in the map
+  // The blurred copy is refreshed only where the map changed; it must still be the 3x3 Gaussian
+  // (sigma 0.8) of the whole raw grid, and the renormalisation the ratio of the two maxima.
+  cv::Mat full;
+  cv::GaussianBlur(one.raw(), full, cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REFLECT_101);
+  const cv::Rect inner(1, 1, full.cols - 2, full.rows - 2);
+  EXPECT_LT(cv::norm(full(inner), one.blurred()(inner), cv::NORM_INF),
+            1e-5 * cv::norm(full, cv::NORM_INF));
+  double raw_max, blur_max;
+  cv::minMaxLoc(one.raw(), nullptr, &raw_max);
+  cv::minMaxLoc(one.blurred(), nullptr, &blur_max);
+  EXPECT_NEAR(one.scale(), raw_max / blur_max * one.decay(), 1e-6 * one.scale());
 }
 
 }  // namespace
