@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "core/radar/local_map.hpp"
@@ -126,19 +127,57 @@ class DirectScore {
         d = Cw * (core::Rot2(px_->yaw_rad[i]) * px_->u[i]).template cast<T>();
         c = Cw * (px_->A[i].template cast<T>() * v) + e - d * shift;
       }
-      for (int j = b; j < end; ++j) {
-        const double r = px_->range_m[j];
-        const T gr = c.x() + d.x() * r, gc = c.y() + d.y() * r;
-        const T m = static_cast<double>(map_.scale) *
-                    core::BilinearSample(map_.data, map_.rows, map_.cols, map_.stride, gr, gc);
-        const T s = loss_(px_->psi[j], m);
-        score += weights_ ? (*weights_)[j] * s : s;
-      }
+      score += RowScore(b, end, c, d);
     }
     return score;
   }
 
  private:
+  // Sum over pixels [b, end) of the row whose grid position is c + d * r_j. The pixel loop runs in
+  // doubles (bilinear value and slope, the loss's value and slope through a 1-D Jet); T enters once
+  // per row by the chain rule through c and d, so derivatives are exactly the Jet ones and an
+  // evaluation costs the same for T = double and T = Jet.
+  template <typename T>
+  T RowScore(int b, int end, const Eigen::Matrix<T, 2, 1>& c,
+             const Eigen::Matrix<T, 2, 1>& d) const {
+    constexpr bool kJet = !std::is_same_v<T, double>;
+    const double cx = core::ScalarPart(c.x()), cy = core::ScalarPart(c.y());
+    const double dx = core::ScalarPart(d.x()), dy = core::ScalarPart(d.y());
+    const double scale = map_.scale;
+    const int rows = map_.rows, cols = map_.cols, stride = map_.stride;
+    double value = 0.0, s_cx = 0.0, s_dx = 0.0, s_cy = 0.0, s_dy = 0.0;
+    for (int j = b; j < end; ++j) {
+      const double r = px_->range_m[j];
+      const double gr = cx + dx * r, gc = cy + dy * r;
+      if (!(gr >= 0.0 && gc >= 0.0 && gr < rows - 1 && gc < cols - 1)) continue;  // M = 0
+      const int r0 = static_cast<int>(gr), c0 = static_cast<int>(gc);
+      const double fr = gr - r0, fc = gc - c0;
+      const float* p = map_.data + static_cast<size_t>(r0) * stride + c0;
+      const double v00 = p[0], v01 = p[1], v10 = p[stride], v11 = p[stride + 1];
+      const double cross = v00 - v01 - v10 + v11;
+      const double m = scale * (v00 + fr * (v10 - v00) + fc * (v01 - v00) + fr * fc * cross);
+      const double w = weights_ ? (*weights_)[j] : 1.0;
+      if constexpr (kJet) {
+        const ceres::Jet<double, 1> l = loss_(px_->psi[j], ceres::Jet<double, 1>(m, 0));
+        value += w * l.a;
+        const double g = w * l.v[0] * scale;
+        const double g_r = g * ((v10 - v00) + fc * cross), g_c = g * ((v01 - v00) + fr * cross);
+        s_cx += g_r;
+        s_dx += g_r * r;
+        s_cy += g_c;
+        s_dy += g_c * r;
+      } else {
+        value += w * loss_(px_->psi[j], m);
+      }
+    }
+    if constexpr (kJet) {
+      return T(value) + s_cx * (c.x() - cx) + s_dx * (d.x() - dx) + s_cy * (c.y() - cy) +
+             s_dy * (d.y() - dy);
+    } else {
+      return value;
+    }
+  }
+
   const DirectPixels* px_;
   core::MapView map_;
   Loss loss_;
