@@ -26,9 +26,15 @@ constexpr int kLanes = 8;
 
 }  // namespace
 
-THREEDRO_KERNEL_CLONES
-float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
-                    int width, float* out) {
+namespace {
+
+// kTaps > 0: the tap count known at compile time (the loops over taps unroll), else `taps`.
+template <int kTaps>
+__attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const* src,
+                                                              const float* const* weights,
+                                                              int num_src, int taps_rt, int width,
+                                                              float* out) {
+  const int taps = kTaps > 0 ? kTaps : taps_rt;
   V8f mx = {};
   int c = 0;
   // Four independent accumulators hide the latency of the add chain of each element.
@@ -94,6 +100,16 @@ float CorrelateRows(const float* const* src, const float* const* weights, int nu
     m = std::max(m, a);
   }
   return m;
+}
+
+}  // namespace
+
+THREEDRO_KERNEL_CLONES
+float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
+                    int width, float* out) {
+  // 9 taps: the default GP stencil (2 * 4 + 1 bins) and the default range blur.
+  if (taps == 9) return CorrelateRowsImpl<9>(src, weights, num_src, taps, width, out);
+  return CorrelateRowsImpl<0>(src, weights, num_src, taps, width, out);
 }
 
 THREEDRO_KERNEL_CLONES
