@@ -65,6 +65,25 @@ inline double PowMinusOne(double x, int p) {
   }
 }
 
+// The linear-interpolation row sum for a fixed power, all samples inside the row: no bound checks
+// and no branches in the loop (the common case; the general loop below handles the rest).
+template <int P>
+void LinearRowSum(const float* up, const int* bins, const double* weights, int count, int n,
+                  double f, double* value, double* d_value_d_f) {
+  double s = 0.0, ds = 0.0;
+  for (int p = 0; p < count; ++p) {
+    const float* q = up + bins[p] + n;
+    const double p1 = q[0], p2 = q[1];
+    const double dm = p2 - p1;
+    const double m = p1 + f * dm;
+    const double mp1 = PowMinusOne(m, P);
+    s += weights[p] * mp1 * m;
+    ds += weights[p] * P * mp1 * dm;
+  }
+  *value = s;
+  *d_value_d_f = ds;
+}
+
 }  // namespace
 
 void DopplerFactor::RowSum(const Row& row, int n, double f, double* value,
@@ -72,6 +91,23 @@ void DopplerFactor::RowSum(const Row& row, int n, double f, double* value,
   const int power = config_.power;
   const float* up = up_.row(row.image_row).data();
   const int cols = num_cols_;
+  const int count = row.pixel_end - row.pixel_begin;
+  if (config_.interpolation == RangeInterpolation::kLinear && count > 0 &&
+      bins_[static_cast<size_t>(row.pixel_begin)] + n >= 0 &&
+      bins_[static_cast<size_t>(row.pixel_end) - 1] + n + 1 < cols) {  // bins ascend in a row
+    const int* b = bins_.data() + row.pixel_begin;
+    const double* w = weights_.data() + row.pixel_begin;
+    switch (power) {
+      case 1:
+        return LinearRowSum<1>(up, b, w, count, n, f, value, d_value_d_f);
+      case 2:
+        return LinearRowSum<2>(up, b, w, count, n, f, value, d_value_d_f);
+      case 3:
+        return LinearRowSum<3>(up, b, w, count, n, f, value, d_value_d_f);
+      default:
+        return LinearRowSum<4>(up, b, w, count, n, f, value, d_value_d_f);
+    }
+  }
   auto at = [&](int j) { return (j >= 0 && j < cols) ? static_cast<double>(up[j]) : 0.0; };
   double s = 0.0, ds = 0.0;
   const bool cubic = config_.interpolation == RangeInterpolation::kCubic;
