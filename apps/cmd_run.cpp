@@ -24,6 +24,7 @@
 #include "solvers/run_faults.hpp"
 #include "solvers/run_report.hpp"
 #include "solvers/scan_display.hpp"
+#include "solvers/sequence_runner.hpp"
 
 DEFINE_string(dro_loss, "", "run: direct objective (dro_cubic, linear, ls_huber, ls_cauchy)");
 DEFINE_string(dro_solver, "", "run: lbfgs or gradient_ascent");
@@ -72,6 +73,8 @@ int RunDro() {
   if (!FLAGS_dro_loss.empty()) config.loss = FLAGS_dro_loss;
   if (!FLAGS_dro_solver.empty()) config.solver.method = FLAGS_dro_solver;
 
+  const int threads = FLAGS_threads > 0 ? FLAGS_threads : 1;
+  solvers::SetThreads(threads, &config);
   const core::Sequence seq = core::Sequence::Open(FLAGS_sequence);
   const bool has_gyro = seq.has_imu() && config.mode != solvers::DroMode::kDro;
   // Missing calibration is an error here, not a silent identity rotation of the gyro.
@@ -155,61 +158,36 @@ int RunDro() {
     }
   }
 
-  size_t n = seq.num_scans();
-  if (FLAGS_dro_max_scans > 0) n = std::min(n, static_cast<size_t>(FLAGS_dro_max_scans));
+  solvers::SequenceRunOptions feed;
+  feed.max_scans = FLAGS_dro_max_scans > 0 ? static_cast<size_t>(FLAGS_dro_max_scans) : 0;
+  feed.faults = faults;
+  feed.use_imu = has_gyro;
+  feed.prefetch = threads > 1;
+  const size_t n = feed.max_scans > 0 ? std::min(seq.num_scans(), feed.max_scans) : seq.num_scans();
   const auto t0 = std::chrono::steady_clock::now();
-  core::Time_us prev_first_us = 0;
-  // Decoded one scan ahead, so that before a skipped scan the IMU window can reach the next
-  // readable scan: the pose across the gap then integrates the measured gyro (constant velocity).
-  solvers::ScanStream stream(seq, n, faults);
-  size_t warned = 0;
-  auto next_scan = [&] {
-    std::optional<solvers::StreamedScan> s = stream.Next();
-    for (; warned < stream.skipped().size(); ++warned) {
-      const auto& k = stream.skipped()[warned];
-      std::cerr << "warning: skipped corrupt scan (corrupt_scan: skip): " << k.error << "\n";
-    }
-    return s;
-  };
-  bool first = true;
-  for (std::optional<solvers::StreamedScan> cur = next_scan(); cur;) {
-    std::optional<solvers::StreamedScan> next = next_scan();
-    const core::RadarScan& scan = cur->scan;
-    std::vector<core::ImuSample> imu;
-    if (has_gyro) {
-      const core::Time_us from = first ? scan.azimuth_times_us.front() : prev_first_us;
-      core::Time_us to = scan.azimuth_times_us.back();
-      if (next && next->skipped_before > 0) {
-        to = std::max(to, next->scan.azimuth_times_us.front());
-      }
-      imu = seq.ImuBetween(from, to);
-    }
-    first = false;
-    prev_first_us = scan.azimuth_times_us.front();
-    if (display && display->Wants(cur->index)) {
-      display_pending.emplace(processed, std::make_pair(cur->index, scan));
-    }
-    dro.Process(scan, imu);
-    ++processed;
-    if (FLAGS_progress) {
-      Progress(cur->index + 1, n,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
-    cur = std::move(next);
-  }
-  if (first && !stream.skipped().empty()) {  // every scan was skipped
-    throw core::DataError(seq.dir(), 0, "no readable radar scan");
-  }
-  dro.Finish();
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const solvers::SequenceRunStats run = solvers::RunSequence(
+      seq, &dro, feed,
+      [&](const solvers::FedScan& f) {
+        if (display && display->Wants(f.index)) {
+          display_pending.emplace(processed, std::make_pair(f.index, *f.scan));
+        }
+        ++processed;
+        if (FLAGS_progress) {
+          Progress(f.index + 1, n,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        }
+      },
+      [](const solvers::SkippedScan& k) {
+        std::cerr << "warning: skipped corrupt scan (corrupt_scan: skip): " << k.error << "\n";
+      });
+  const double wall_s = run.wall_s;
 
   log << "# mode " << solvers::DroModeName(dro.mode()) << ", loss " << config.loss << ", solver "
       << config.solver.method << "\n# scans " << velocities.size() << ", degraded " << degraded
       << ", wall " << wall_s << " s (" << (wall_s > 0 ? velocities.size() / wall_s : 0.0)
       << " scans/s)\n# stage totals [s]: preprocess " << total.preprocess_s << ", setup "
       << total.setup_s << ", solve " << total.solve_s << ", map " << total.map_s << "\n";
-  log << solvers::FaultsLogLines(faults, stream.skipped(), imu_gaps);
+  log << solvers::FaultsLogLines(faults, run.skipped, imu_gaps);
   const fs::path out(FLAGS_out);
   // The SE(3) stage computes both variants before writing either, and runs before DRO's outputs
   // are written, so an error in it leaves no output behind. Without a gyro there is no SE(3).
@@ -245,15 +223,15 @@ int RunDro() {
     const std::vector<solvers::RunSummary> runs = {solvers::EvaluateRun(in)};
     // As WriteRunReport, with the faults section (if any) appended to report.md.
     core::WriteFileAtomic((out / "metrics.csv").string(), solvers::MetricsCsv(runs));
-    core::WriteFileAtomic((out / "report.md").string(),
-                          solvers::RunReportMarkdown(runs) +
-                              solvers::FaultsMarkdown(faults, stream.skipped(), imu_gaps));
+    core::WriteFileAtomic(
+        (out / "report.md").string(),
+        solvers::RunReportMarkdown(runs) + solvers::FaultsMarkdown(faults, run.skipped, imu_gaps));
   } else {
     std::cout << seq.name() << ": no ground truth (applanix/radar_poses.csv): odometry written, "
               << "no evaluation\n";
   }
-  if (!stream.skipped().empty() || (imu_gaps && !imu_gaps->long_gaps.empty())) {
-    std::cout << seq.name() << ": " << stream.skipped().size() << " corrupt scans skipped, "
+  if (!run.skipped.empty() || (imu_gaps && !imu_gaps->long_gaps.empty())) {
+    std::cout << seq.name() << ": " << run.skipped.size() << " corrupt scans skipped, "
               << (imu_gaps ? imu_gaps->long_gaps.size() : 0) << " long IMU gaps (see "
               << (out / "logs" / (seq.name() + "_dro.log")).string() << ")\n";
   }

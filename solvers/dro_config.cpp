@@ -129,4 +129,11 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
   return c;
 }
 
+void SetThreads(int threads, DroConfig* config) {
+  if (threads < 1) throw core::ConfigError("threads must be >= 1");
+  // Preprocessing stays on one thread: with the map's workers and the scan prefetch both cores are
+  // busy already, and splitting it measured slower (docs/performance.md).
+  config->local_map.threads = threads;
+}
+
 }  // namespace threedro::solvers

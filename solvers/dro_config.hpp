@@ -48,6 +48,9 @@ struct DroConfig {
   VelocitySolverConfig solver;
 };
 
+// The worker threads the local-map update may use (1: the calling thread only).
+void SetThreads(int threads, DroConfig* config);
+
 // Loads a YAML file over the defaults (unknown keys are ignored, bad values throw
 // core::ConfigError naming the file and key).
 DroConfig LoadDroConfig(const std::string& path, DroConfig base = {});

@@ -16,6 +16,7 @@
 #include "core/eval/odometry_evaluation.hpp"
 #include "core/eval/velocity_metrics.hpp"
 #include "solvers/dro_pipeline.hpp"
+#include "solvers/sequence_runner.hpp"
 
 namespace threedro::solvers {
 namespace {
@@ -147,36 +148,28 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   out.threads = options.threads;
 
   DroConfig config = options.dro;
-  config.local_map.threads = options.threads;
+  SetThreads(options.threads, &config);
   const bool has_gyro = seq.has_imu() && config.mode != DroMode::kDro;
   const Eigen::Matrix3d C_radar_imu = seq.T_radar_imu().topLeftCorner<3, 3>();
   DroPipeline dro(config, C_radar_imu, has_gyro);
 
-  size_t n = seq.num_scans();
-  if (options.max_scans > 0) n = std::min(n, options.max_scans);
-  std::vector<double> decode_s(n, 0.0);
+  std::vector<double> decode_s;
   std::vector<ScanResult> results;
-  results.reserve(n);
   dro.SetCallback([&](const ScanResult& r) {
     results.push_back(r);
     results.back().yaw_rates.clear();  // not needed here; keeps memory flat
   });
 
+  SequenceRunOptions feed;
+  feed.max_scans = options.max_scans;
+  feed.use_imu = has_gyro;
+  feed.prefetch = options.threads > 1;
+  feed.faults.corrupt_scan = CorruptScanPolicy::kFail;  // a benchmark runs every scan or none
   const auto t0 = Clock::now();
-  core::Time_us prev_first_us = 0;
-  for (size_t i = 0; i < n; ++i) {
-    auto t = Clock::now();
-    const core::RadarScan scan = seq.LoadScan(i);
-    decode_s[i] = Seconds(t);
-    std::vector<core::ImuSample> imu;
-    if (has_gyro) {
-      const core::Time_us from = i == 0 ? scan.azimuth_times_us.front() : prev_first_us;
-      imu = seq.ImuBetween(from, scan.azimuth_times_us.back());
-    }
-    prev_first_us = scan.azimuth_times_us.front();
-    dro.Process(scan, imu);
-  }
-  dro.Finish();
+  RunSequence(seq, &dro, feed, [&](const FedScan& f) {
+    if (decode_s.size() <= f.index) decode_s.resize(f.index + 1, 0.0);
+    decode_s[f.index] = f.decode_s;
+  });
   std::sort(results.begin(), results.end(),
             [](const ScanResult& a, const ScanResult& b) { return a.index < b.index; });
 

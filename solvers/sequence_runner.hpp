@@ -1,0 +1,46 @@
+// The scan loop every command shares: decode each scan under the corrupt-scan policy (optionally
+// one scan ahead on a worker thread), cut its IMU window and feed the DRO pipeline.
+//
+// IMU window of a scan: from the previous processed scan's first azimuth (its own first azimuth
+// for the first scan) to its last azimuth, or, when unreadable scans follow, to the next readable
+// scan's first azimuth, so that the pose across the gap integrates the measured gyro.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "core/io/sequence.hpp"
+#include "solvers/dro_pipeline.hpp"
+#include "solvers/run_faults.hpp"
+
+namespace threedro::solvers {
+
+struct SequenceRunOptions {
+  size_t max_scans = 0;  // 0: every scan
+  RunFaultsConfig faults;
+  bool use_imu = true;    // pass gyro samples (the pipeline was built with a gyro)
+  bool prefetch = false;  // decode the next scan on a worker thread while this one is processed
+};
+
+struct FedScan {
+  size_t index = 0;  // in the sequence
+  const core::RadarScan* scan = nullptr;
+  double decode_s = 0.0;  // time this loop waited for the scan's decode
+};
+
+struct SequenceRunStats {
+  size_t num_processed = 0;
+  size_t num_selected = 0;  // scans the run covered (max_scans applied)
+  std::vector<SkippedScan> skipped;
+  double wall_s = 0.0;
+};
+
+// Runs scans [0, n) through `dro` and calls Finish. before_process (optional) sees each scan just
+// before the pipeline; on_skip (optional) each unreadable scan as it is skipped. Throws what the
+// stream and the pipeline throw, and a DataError when no scan at all was readable.
+SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
+                             const SequenceRunOptions& options,
+                             const std::function<void(const FedScan&)>& before_process = {},
+                             const std::function<void(const SkippedScan&)>& on_skip = {});
+
+}  // namespace threedro::solvers
