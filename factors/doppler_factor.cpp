@@ -41,7 +41,10 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
     for (int b = std::max(b_lo, 0); b < std::min(b_hi, num_cols_); ++b) {
       if (d[b] != 0.0f) {
         bins_.push_back(b);
-        weights_.push_back(std::pow(static_cast<double>(d[b]), config.power));
+        const double x = d[b];
+        double w = x;  // x^power by multiplication (libm pow was a fifth of the setup)
+        for (int p = 1; p < config.power; ++p) w *= x;
+        weights_.push_back(w);
       }
     }
     row.pixel_end = static_cast<int>(bins_.size());
