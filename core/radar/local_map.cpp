@@ -32,26 +32,24 @@ void ShiftInPlace(cv::Mat* m, int dr, int dc) {
   }
 }
 
-// Runs body(keys, begin, end, &max) over `threads` threads in interleaved chunks and folds the
+// Runs body(keys, begin, end, &max) over `threads` threads in contiguous ranges and folds the
 // per-thread maxima into *max.
 template <class Body>
 void ForBlocks(const std::vector<int>& keys, int threads, Body body, float* max) {
+  // Contiguous ranges (keys are listed in spatial order): interleaved small chunks would put
+  // neighbouring blocks, which share cache lines, on different cores.
   threads = std::max(1, threads);
   if (threads == 1 || keys.size() < 64) {
     body(keys, 0, keys.size(), max);
     return;
   }
-  constexpr size_t kChunk = 32;
-  std::atomic<size_t> next(0);
   std::vector<float> maxima(threads, *max);
-  auto worker = [&](int t) {
-    for (size_t b = next.fetch_add(kChunk); b < keys.size(); b = next.fetch_add(kChunk)) {
-      body(keys, b, std::min(keys.size(), b + kChunk), &maxima[t]);
-    }
-  };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
-  worker(0);
+  const size_t n = keys.size();
+  for (int t = 1; t < threads; ++t) {
+    pool.emplace_back([&, t] { body(keys, n * t / threads, n * (t + 1) / threads, &maxima[t]); });
+  }
+  body(keys, 0, n / threads, &maxima[0]);
   for (auto& t : pool) t.join();
   for (float m : maxima) *max = std::max(*max, m);
 }
@@ -252,7 +250,8 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
   // partition the plane around the sensor, so each cell is sampled once, from the two rows it lies
   // between, at its exact range from each row's position. Only the bin runs where either row is
   // non-zero are visited; everything else keeps its (lazily decayed) value.
-  auto process_gaps = [&](int t, int k_begin, int k_end, float* raw_max) {
+  auto process_gaps = [&](int t, int k_begin, int k_end, float* raw_max_out) {
+    float raw_max = *raw_max_out;  // a local: the workers' maxima side by side would share a line
     std::vector<unsigned char>& marks = thread_marks_[t];
     std::vector<int>& my_dirty = thread_dirty_[t];
     std::vector<std::pair<double, double>> runs;  // range intervals along ray k
@@ -368,7 +367,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
             const float sample = va + fr * (vb - va);
             if (sample > 0.0f) {
               out[c] += inc * sample;
-              *raw_max = std::max(*raw_max, out[c]);
+              raw_max = std::max(raw_max, out[c]);
               const int key = (r / kBlock) * blocks_ + c / kBlock;
               if (!marks[key]) {
                 marks[key] = 1;
@@ -379,6 +378,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
         }
       }
     }
+    *raw_max_out = raw_max;
   };
   if (threads == 1) {
     process_gaps(0, 0, M, &raw_max_stored_);
@@ -429,7 +429,8 @@ void LocalMap::RefreshBlurred(const std::vector<int>& dirty) {
   const int n = raw_.rows;
   const float w1 = static_cast<float>(std::exp(-1.0 / (2.0 * 0.8 * 0.8)));
   const float k1 = w1 / (1.0f + 2.0f * w1), k0 = 1.0f / (1.0f + 2.0f * w1);
-  auto blur_block = [&](int key, float* mx) {
+  auto blur_block = [&](int key, float* mx_out) {
+    float mx = *mx_out;
     const int r0 = std::max(1, (key / nb) * kBlock),
               r1 = std::min(n - 1, (key / nb) * kBlock + kBlock);
     const int c0 = std::max(1, (key % nb) * kBlock),
@@ -444,9 +445,10 @@ void LocalMap::RefreshBlurred(const std::vector<int>& dirty) {
         const float h1 = k1 * (mid[c - 1] + mid[c + 1]) + k0 * mid[c];
         const float h2 = k1 * (dn[c - 1] + dn[c + 1]) + k0 * dn[c];
         out[c] = k1 * (h0 + h2) + k0 * h1;
-        *mx = std::max(*mx, out[c]);
+        mx = std::max(mx, out[c]);
       }
     }
+    *mx_out = mx;
   };
   ForBlocks(
       keys, config_.threads,
