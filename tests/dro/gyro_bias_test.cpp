@@ -10,6 +10,7 @@
 #include "core/sim/simulator.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
+#include "solvers/sequence_runner.hpp"
 #include "test_support.hpp"
 
 namespace threedro {
@@ -28,14 +29,7 @@ BiasRun RunDro(const core::Sequence& seq, bool estimate) {
   solvers::DroPipeline dro(c, C_radar_dmu, true);
   BiasRun run;
   dro.SetCallback([&](const solvers::ScanResult& r) { run.results.push_back(r); });
-  core::Time_us prev_first = 0;
-  for (size_t i = 0; i < seq.num_scans(); ++i) {
-    const core::RadarScan s = seq.LoadScan(i);
-    const core::Time_us from = i == 0 ? s.azimuth_times_us.front() : prev_first;
-    dro.Process(s, seq.ImuBetween(from, s.azimuth_times_us.back()));
-    prev_first = s.azimuth_times_us.front();
-  }
-  dro.Finish();
+  solvers::RunSequence(seq, &dro, {});
   run.final_bias_radps = dro.gyro_bias_radps();
   return run;
 }

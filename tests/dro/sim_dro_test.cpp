@@ -12,6 +12,7 @@
 #include "core/sim/simulator.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
+#include "solvers/sequence_runner.hpp"
 #include "test_support.hpp"
 
 namespace threedro {
@@ -33,14 +34,7 @@ Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
   solvers::DroPipeline dro(c, seq.T_radar_imu().topLeftCorner<3, 3>(), true);
   std::vector<solvers::ScanResult> res;
   dro.SetCallback([&](const solvers::ScanResult& r) { res.push_back(r); });
-  core::Time_us prev_first = 0;
-  for (size_t i = 0; i < seq.num_scans(); ++i) {
-    const core::RadarScan s = seq.LoadScan(i);
-    const core::Time_us from = i == 0 ? s.azimuth_times_us.front() : prev_first;
-    dro.Process(s, seq.ImuBetween(from, s.azimuth_times_us.back()));
-    prev_first = s.azimuth_times_us.front();
-  }
-  dro.Finish();
+  solvers::RunSequence(seq, &dro, {});
   Errors e;
   double sq = 0.0;
   int n = 0;
@@ -68,18 +62,24 @@ Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
   return e;
 }
 
+// A Boreas-RT sequence of `scene` driven by the shared real trajectory from start_s.
+core::Sequence SimulateReal(const testing::TempDir& tmp, const std::string& traj,
+                            const std::string& scene, double start_s, double duration_s) {
+  core::sim::SimulatorConfig sc;
+  sc.trajectory_csv = traj;
+  sc.scene = scene;
+  sc.start_s = start_s;
+  sc.duration_s = duration_s;
+  const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
+  core::sim::SimulateSequence(sc, dir);
+  return core::Sequence::Open(dir);
+}
+
 TEST(SimulatedDro, SuburbsShort) {
   const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
   THREEDRO_REQUIRE_SHARED(traj);
   testing::TempDir tmp;
-  core::sim::SimulatorConfig sc;
-  sc.trajectory_csv = traj.string();
-  sc.scene = "suburbs";
-  sc.start_s = 100.0;
-  sc.duration_s = 20.0;
-  const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
-  core::sim::SimulateSequence(sc, dir);
-  const core::Sequence seq = core::Sequence::Open(dir);
+  const core::Sequence seq = SimulateReal(tmp, traj.string(), "suburbs", 100.0, 20.0);
   ASSERT_GT(seq.num_scans(), 60u);
   for (solvers::DroMode m : {solvers::DroMode::kDroG, solvers::DroMode::kDroGD}) {
     const Errors e = RunMode(seq, m);
@@ -98,14 +98,7 @@ TEST(SimulatedDro, StraightTunnelNeedsDoppler) {
   const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
   THREEDRO_REQUIRE_SHARED(traj);
   testing::TempDir tmp;
-  core::sim::SimulatorConfig sc;
-  sc.trajectory_csv = traj.string();
-  sc.scene = "tunnel";
-  sc.start_s = 244.0;
-  sc.duration_s = 10.0;
-  const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
-  core::sim::SimulateSequence(sc, dir);
-  const core::Sequence seq = core::Sequence::Open(dir);
+  const core::Sequence seq = SimulateReal(tmp, traj.string(), "tunnel", 244.0, 10.0);
   ASSERT_GT(seq.num_scans(), 30u);
   const Errors g = RunMode(seq, solvers::DroMode::kDroG);
   const Errors gd = RunMode(seq, solvers::DroMode::kDroGD);
