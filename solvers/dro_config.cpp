@@ -90,6 +90,7 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
   Get(root, "estimation", "zero_init_below", path, &c.zero_init_below_mps);
   Get(root, "estimation", "doppler_weight", path, &c.doppler_weight);
   Get(root, "imu", "min_time_bias_init", path, &c.min_time_bias_init_s);
+  Get(root, "imu", "gyro_bias_max_spread", path, &c.gyro_bias_max_spread_radps);
 
   Get(root, "gp", "lengthscale_az", path, &c.preprocess.gp.length_scale_rows);
   Get(root, "gp", "lengthscale_range", path, &c.preprocess.gp.length_scale_bins);

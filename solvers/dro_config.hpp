@@ -32,7 +32,10 @@ struct DroConfig {
   double stationary_below_mps = 0.05;   // speed below this counts as stationary (gyro bias)
   double gyro_bias_alpha = 0.01;        // running-mean weight once initialised
   double min_time_bias_init_s = 3.0;    // imu: min_time_bias_init
-  double doppler_weight = 1.0;          // weight of the Doppler score beside the direct score
+  // imu: gyro_bias_max_spread (threedro): during the initialisation a stationary scan whose mean
+  // gyro yaw rate differs from the mean so far by more than this restarts it (creeping, turning).
+  double gyro_bias_max_spread_radps = 5e-5;
+  double doppler_weight = 1.0;  // weight of the Doppler score beside the direct score
   // Seed of the first scan (e.g. a known start speed); the later scans start from the previous.
   Eigen::Vector2d initial_velocity_mps = Eigen::Vector2d::Zero();
   // Preprocessing (gp:, radar:, doppler:) and the Doppler factor.

@@ -261,6 +261,15 @@ void DroPipeline::UpdateGyroBias(const Scan& s) {
 void DroPipeline::CommitGyroBias(const GyroBiasSamples& b) {
   const double mean = b.sum_radps / b.count;
   if (!gyro_bias_initialised_) {
+    // A stopped car's gyro reads a constant: a scan whose mean strays from the stop's mean so far
+    // means the car still creeps and turns (the speed estimate can read zero at a few cm/s), so
+    // the accumulation starts again from it.
+    if (gyro_bias_count_ > 0 &&
+        std::abs(mean - gyro_bias_sum_ / gyro_bias_count_) > config_.gyro_bias_max_spread_radps) {
+      gyro_bias_sum_ = 0.0;
+      gyro_bias_time_s_ = 0.0;
+      gyro_bias_count_ = 0;
+    }
     gyro_bias_sum_ += b.sum_radps;
     gyro_bias_time_s_ += b.duration_s;
     gyro_bias_count_ += b.count;

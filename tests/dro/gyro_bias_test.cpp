@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "core/io/sequence.hpp"
@@ -21,10 +22,11 @@ struct BiasRun {
   double final_bias_radps = 0.0;
 };
 
-BiasRun RunDro(const core::Sequence& seq, bool estimate) {
+BiasRun RunDro(const core::Sequence& seq, bool estimate, double max_spread_radps = 5e-5) {
   solvers::DroConfig c =
       solvers::LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/boreas_rt.yaml");
   c.gyro_bias_estimation = estimate;
+  c.gyro_bias_max_spread_radps = max_spread_radps;
   const Eigen::Matrix3d C_radar_dmu = seq.T_radar_imu().topLeftCorner<3, 3>();
   solvers::DroPipeline dro(c, C_radar_dmu, true);
   BiasRun run;
@@ -68,6 +70,30 @@ TEST(GyroBias, EstimatedFromTheStationaryStart) {
   const BiasRun off = RunDro(seq, false);
   EXPECT_EQ(off.final_bias_radps, 0.0);
   EXPECT_NEAR(off.results.back().yaw_rate_radps, on.results.back().yaw_rate_radps + truth, 2e-4);
+}
+
+// The real trajectory's stop at t = 146-150 s ends in several seconds of creeping (0.04-0.2 m/s,
+// turning) that dro-gd reads as exactly zero speed (the Doppler term's linear interpolation holds
+// a start from rest). Without the spread guard the stop's gyro mean, real turning included, became
+// a bias of ~3e-4 rad/s (1.4 deg of heading a minute); with it the initialisation keeps restarting
+// and the bias stays at the truth (2.5e-7 rad/s here) or unset.
+TEST(GyroBias, CreepingIsNotAStop) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  core::sim::SimulatorConfig sc;
+  sc.trajectory_csv = traj.string();
+  sc.start_s = 140.0;
+  sc.duration_s = 14.0;
+  const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
+  core::sim::SimulateSequence(sc, dir);
+  const core::Sequence seq = core::Sequence::Open(dir);
+  const BiasRun guarded = RunDro(seq, true);
+  const BiasRun unguarded = RunDro(seq, true, 1e9);
+  std::printf("bias with the spread guard %.3g, without %.3g rad/s\n", guarded.final_bias_radps,
+              unguarded.final_bias_radps);
+  EXPECT_LT(std::abs(guarded.final_bias_radps), 2e-5);
+  EXPECT_GT(std::abs(unguarded.final_bias_radps), 1e-4);  // the scene does exercise the guard
 }
 
 }  // namespace
