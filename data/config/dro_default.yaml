@@ -20,6 +20,7 @@ radar:
   beta_corr_fact: 0.944
 imu:
   min_time_bias_init: 3.0
+  gyro_bias_max_spread: 5.0E-5 # (threedro) rad/s; a stationary scan's gyro mean this far from the stop's restarts the bias initialisation
 doppler:
   min_range: 4.0
   max_range: 200.0
