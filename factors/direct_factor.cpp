@@ -58,6 +58,14 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
   return px;
 }
 
+int DirectSplitRow(const DirectPixels& px) {
+  const int M = px.num_rows();
+  const int target = px.num_pixels() * 2 / 5;
+  int i = 0;
+  while (i < M && px.row_begin[i + 1] <= target) ++i;
+  return i;
+}
+
 std::vector<Eigen::Vector2d> DirectPixelPositions(const DirectPixels& px, const double* x,
                                                   double vy_bias_mps) {
   std::vector<Eigen::Vector2d> out(px.psi.size());

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -85,6 +86,12 @@ class DirectScore {
 
   template <typename T>
   T operator()(const T* x) const {
+    return Rows(x, 0, px_->num_rows());
+  }
+
+  // The score of rows [row_begin, row_end) only (a split of the sum for worker threads).
+  template <typename T>
+  T Rows(const T* x, int row_begin, int row_end) const {
     using Vec2 = Eigen::Matrix<T, 2, 1>;
     using Mat2 = Eigen::Matrix<T, 2, 2>;
     const double inv_res = 1.0 / map_.resolution_m;
@@ -109,8 +116,7 @@ class DirectScore {
     T vdx = x[0], vdy = x[1];
     ApplyLateralDopplerBias(vy_bias_, &vdx, &vdy);
     T score(0.0);
-    const int M = px_->num_rows();
-    for (int i = 0; i < M; ++i) {
+    for (int i = row_begin; i < row_end; ++i) {
       const int b = px_->row_begin[i], end = px_->row_begin[i + 1];
       if (b == end) continue;
       // Grid position of pixel j of this row: c + d * r_j.
@@ -195,7 +201,14 @@ struct ObjectiveInputs {
   double vy_bias_mps = 0.0;
   LossParams loss_params;
   int num_parameters = 2;  // 2 (vx, vy) or 3 (vx, vy, yaw rate)
+  // 2: a worker thread sums part of the direct rows while this one does the rest and the Doppler
+  // term. The split is fixed by the pixel counts, so 1 and 2 threads give the same bits.
+  int threads = 1;
 };
+
+// The row where the direct sum is split: the worker takes the rows after it, about 60 % of the
+// pixels (this thread also evaluates the Doppler term).
+int DirectSplitRow(const DirectPixels& px);
 
 // cost(x) = -(direct score + doppler_weight * Doppler score), for Ceres' GradientProblem.
 template <class Loss>
@@ -205,13 +218,29 @@ struct DroCostFunctor {
   template <typename T>
   bool operator()(const T* x, T* cost) const {
     T s(0.0);
-    if (in_.pixels != nullptr) s += direct_(x);
-    if (in_.doppler != nullptr) s += in_.doppler_weight * in_.doppler->Score(x);
+    if (in_.pixels != nullptr) {
+      T head(0.0), tail(0.0), doppler(0.0);
+      if (in_.threads > 1) {
+        std::thread worker([&] { tail = direct_.Rows(x, split_, in_.pixels->num_rows()); });
+        head = direct_.Rows(x, 0, split_);
+        if (in_.doppler != nullptr) doppler = in_.doppler->Score(x);
+        worker.join();
+      } else {
+        head = direct_.Rows(x, 0, split_);
+        tail = direct_.Rows(x, split_, in_.pixels->num_rows());
+        if (in_.doppler != nullptr) doppler = in_.doppler->Score(x);
+      }
+      s = head + tail;
+      if (in_.doppler != nullptr) s += in_.doppler_weight * doppler;
+    } else if (in_.doppler != nullptr) {
+      s += in_.doppler_weight * in_.doppler->Score(x);
+    }
     cost[0] = -s;
     return true;
   }
   ObjectiveInputs in_;
   DirectScore<Loss> direct_;
+  int split_ = in_.pixels != nullptr ? DirectSplitRow(*in_.pixels) : 0;
 };
 
 template <class Loss>

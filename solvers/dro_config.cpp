@@ -135,6 +135,7 @@ void SetThreads(int threads, DroConfig* config) {
   // Preprocessing stays on one thread: with the map's workers and the scan prefetch both cores are
   // busy already, and splitting it measured slower (docs/performance.md).
   config->local_map.threads = threads;
+  config->solver.threads = threads;
 }
 
 }  // namespace threedro::solvers

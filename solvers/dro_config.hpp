@@ -51,7 +51,8 @@ struct DroConfig {
   VelocitySolverConfig solver;
 };
 
-// The worker threads the local-map update may use (1: the calling thread only).
+// The worker threads the local-map update and the objective evaluations may use (1: the calling
+// thread only).
 void SetThreads(int threads, DroConfig* config);
 
 // Loads a YAML file over the defaults (unknown keys are ignored, bad values throw

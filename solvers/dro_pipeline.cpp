@@ -165,6 +165,7 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
     in.doppler_weight = config_.doppler_weight;
     in.vy_bias_mps = s->doppler ? config_.vy_bias_prior_mps : 0.0;
     in.loss_params = config_.loss_params;
+    in.threads = config_.solver.threads;
     const bool three = mode_ == DroMode::kDro && in.pixels != nullptr;
     in.num_parameters = three ? 3 : 2;
     double x[3] = {x0(0), x0(1), three ? x0(2) : 0.0};
@@ -291,6 +292,7 @@ Eigen::Vector3d DroPipeline::CoarseSeed(const Scan& s) const {
   in.doppler = s.doppler.get();
   in.doppler_weight = config_.doppler_weight;
   in.loss_params = config_.loss_params;
+  in.threads = config_.solver.threads;
   in.num_parameters = s.pixels->constant_yaw_rate ? 3 : 2;
   const auto f = factors::MakeObjective(config_.loss, in);
   Eigen::Vector3d best = Eigen::Vector3d::Zero();

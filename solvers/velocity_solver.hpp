@@ -20,6 +20,7 @@ struct VelocitySolverConfig {
   double function_tolerance = 1e-6;   // relative score change
   double parameter_tolerance = 1e-5;  // gradient ascent: stop when the step falls below this
   double gradient_tolerance = 1e-10;  // lbfgs
+  int threads = 1;                    // of an objective evaluation (ObjectiveInputs::threads)
 };
 
 struct SolveReport {

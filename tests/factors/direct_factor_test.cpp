@@ -169,6 +169,35 @@ TEST(DirectFactor, AutodiffGradientMatchesNumeric) {
   }
 }
 
+// A worker thread takes a fixed share of the direct rows: 1 and 2 threads must give the same bits
+// (value and gradient), and the split must not drop or repeat a row.
+TEST(DirectFactor, TwoThreadsGiveTheSameBits) {
+  Fixture f;
+  const DirectPixels px = MakeDirectPixels(f.scan, {}, &f.motion, f.scan.stamp_us, kTwo);
+  const int split = DirectSplitRow(px);
+  EXPECT_GT(split, 0);
+  EXPECT_LT(split, px.num_rows());
+  for (const std::string& name : LossNames()) {
+    double cost[2], grad[2][2];
+    for (int t = 1; t <= 2; ++t) {
+      ObjectiveInputs in;
+      in.pixels = &px;
+      in.map = f.map;
+      in.threads = t;
+      const double x[2] = {7.7, 0.4};
+      ASSERT_TRUE(MakeObjective(name, in)->Evaluate(x, &cost[t - 1], grad[t - 1]));
+    }
+    EXPECT_EQ(cost[0], cost[1]) << name;
+    EXPECT_EQ(grad[0][0], grad[1][0]) << name;
+    EXPECT_EQ(grad[0][1], grad[1][1]) << name;
+    // The parts add up to the whole.
+    DirectScore<DroCubicLoss> score(&px, f.map, DroCubicLoss{});
+    const double x[2] = {7.7, 0.4};
+    EXPECT_NEAR(score.Rows(x, 0, split) + score.Rows(x, split, px.num_rows()), score(x),
+                1e-9 * std::abs(score(x)));
+  }
+}
+
 TEST(DirectFactor, PositionsAndWeights) {
   Fixture f;
   const DirectPixels px = MakeDirectPixels(f.scan, {}, &f.motion, f.scan.stamp_us, kTwo);
