@@ -2,10 +2,13 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +24,30 @@ inline std::filesystem::path SharedDir() {
 
 inline std::filesystem::path SharedData(const std::string& rel) {
   return SharedDir() / "data" / rel;
+}
+
+// The whole file as bytes ("" when it cannot be read).
+inline std::string ReadText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct ShellResult {
+  int code = -1;  // exit status, 128 + signal when killed
+  std::string out, err;
+};
+
+// Runs a shell command line, capturing stdout and stderr through files in `dir`.
+inline ShellResult RunShell(const std::string& cmd, const std::filesystem::path& dir) {
+  const std::filesystem::path o = dir / "cmd.stdout", e = dir / "cmd.stderr";
+  const int status = std::system((cmd + " >'" + o.string() + "' 2>'" + e.string() + "'").c_str());
+  ShellResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = ReadText(o);
+  r.err = ReadText(e);
+  return r;
 }
 
 // A fresh, empty temporary folder, removed when the object goes out of scope.
@@ -60,10 +87,10 @@ void ExpectDataError(Fn fn, const std::vector<std::string>& parts) {
 }  // namespace threedro::testing
 
 // Skips the current test with a clear message when a real-data file is absent.
-#define THREEDRO_REQUIRE_SHARED(path)                                                         \
-  do {                                                                                        \
-    if (!std::filesystem::exists(path)) {                                                     \
-      GTEST_SKIP() << "real data not found at " << (path)                                     \
+#define THREEDRO_REQUIRE_SHARED(path)                                                          \
+  do {                                                                                         \
+    if (!std::filesystem::exists(path)) {                                                      \
+      GTEST_SKIP() << "real data not found at " << (path)                                      \
                    << " (expected ../shared beside the project root, or set THREEDRO_SHARED)"; \
-    }                                                                                         \
+    }                                                                                          \
   } while (0)

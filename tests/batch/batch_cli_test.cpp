@@ -11,22 +11,6 @@
 namespace threedro::testing {
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-// Runs a shell command line, capturing stdout and stderr.
-Result Shell(const std::string& cmd, const fs::path& dir) {
-  const fs::path o = dir / "cmd.out", e = dir / "cmd.err";
-  const int status = std::system((cmd + " >'" + o.string() + "' 2>'" + e.string() + "'").c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = ReadText(o);
-  r.err = ReadText(e);
-  return r;
-}
-
 // The result tree with the version line of the config records dropped: the binary asks git,
 // and a commit landing between two runs of one test must not fail it.
 std::map<std::string, std::string> TreeWithoutVersion(const fs::path& out) {
@@ -64,7 +48,7 @@ TEST_F(BatchCliTest, ExitStatusIsTheNumberOfFailedSequences) {
   MakeSequence(root_, "boreas-d", 2, /*ground_truth=*/false);
   fs::create_directories(root_ / "boreas-e" / "radar");
   fs::create_directories(root_ / "notes");
-  const Result r = Shell(Batch(tmp_.path() / "out", "--jobs=2"), tmp_.path());
+  const ShellResult r = RunShell(Batch(tmp_.path() / "out", "--jobs=2"), tmp_.path());
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("boreas-d: no ground truth"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("boreas-e: empty sequence"), std::string::npos) << r.err;
@@ -81,19 +65,19 @@ TEST_F(BatchCliTest, ExitStatusIsTheNumberOfFailedSequences) {
 
 TEST_F(BatchCliTest, UsageErrorsExitTwoWithAMessage) {
   MakeSequence(root_, "boreas-a", 1);
-  Result r = Shell(std::string(THREEDRO_BIN) + " batch --out=/tmp/x", tmp_.path());
+  ShellResult r = RunShell(std::string(THREEDRO_BIN) + " batch --out=/tmp/x", tmp_.path());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--dataset and --out are required"), std::string::npos) << r.err;
-  r = Shell(Batch(tmp_.path() / "out", "--sequences=boreas-zzz"), tmp_.path());
+  r = RunShell(Batch(tmp_.path() / "out", "--sequences=boreas-zzz"), tmp_.path());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'boreas-zzz' matches no folder"), std::string::npos) << r.err;
-  r = Shell(Batch(tmp_.path() / "out", "--emit=make"), tmp_.path());
+  r = RunShell(Batch(tmp_.path() / "out", "--emit=make"), tmp_.path());
   EXPECT_EQ(r.code, 2);
-  r = Shell(Batch(tmp_.path() / "out", "--config=/nonexistent.yaml"), tmp_.path());
+  r = RunShell(Batch(tmp_.path() / "out", "--config=/nonexistent.yaml"), tmp_.path());
   EXPECT_EQ(r.code, 2);
   fs::remove_all(root_ / "boreas-a" / "radar");
   fs::create_directories(root_ / "boreas-a" / "radar");
-  r = Shell(Batch(tmp_.path() / "out"), tmp_.path());
+  r = RunShell(Batch(tmp_.path() / "out"), tmp_.path());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("no runnable sequence"), std::string::npos) << r.err;
 }
@@ -104,9 +88,9 @@ TEST_F(BatchCliTest, ParallelJobFileReproducesTheLocalBatch) {
   WriteText(config, "threads: 1\n");
   const std::string flags = "--config='" + config.string() + "' --mode=dro";
   const fs::path local = tmp_.path() / "local", emitted = tmp_.path() / "emitted";
-  ASSERT_EQ(Shell(Batch(local, flags), tmp_.path()).code, 0);
+  ASSERT_EQ(RunShell(Batch(local, flags), tmp_.path()).code, 0);
 
-  const Result r = Shell(Batch(emitted, flags + " --emit=parallel"), tmp_.path());
+  const ShellResult r = RunShell(Batch(emitted, flags + " --emit=parallel"), tmp_.path());
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string jobs = ReadText(emitted / "batch.parallel");
   EXPECT_EQ(r.out, jobs) << "the commands are also printed";
@@ -119,15 +103,15 @@ TEST_F(BatchCliTest, ParallelJobFileReproducesTheLocalBatch) {
   // What GNU parallel would do: run every line (here one after the other).
   std::ifstream in(emitted / "batch.parallel");
   std::string line;
-  while (std::getline(in, line)) ASSERT_EQ(Shell(line, tmp_.path()).code, 0) << line;
+  while (std::getline(in, line)) ASSERT_EQ(RunShell(line, tmp_.path()).code, 0) << line;
   EXPECT_EQ(TreeWithoutVersion(emitted), TreeWithoutVersion(local));
 }
 
 TEST_F(BatchCliTest, SlurmArrayScriptReproducesTheLocalBatch) {
   for (const char* s : {"boreas-a", "boreas-b"}) MakeSequence(root_, s, 2);
   const fs::path local = tmp_.path() / "local", emitted = tmp_.path() / "emitted";
-  ASSERT_EQ(Shell(Batch(local), tmp_.path()).code, 0);
-  const Result r = Shell(Batch(emitted, "--emit=slurm --threads=2"), tmp_.path());
+  ASSERT_EQ(RunShell(Batch(local), tmp_.path()).code, 0);
+  const ShellResult r = RunShell(Batch(emitted, "--emit=slurm --threads=2"), tmp_.path());
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string script = ReadText(emitted / "batch.slurm");
   EXPECT_NE(script.find("#SBATCH --array=0-1\n"), std::string::npos) << script;
@@ -135,9 +119,9 @@ TEST_F(BatchCliTest, SlurmArrayScriptReproducesTheLocalBatch) {
   EXPECT_EQ(ReadText(emitted / "batch_sequences.txt"), "boreas-a\nboreas-b\n");
   // What Slurm would do: one task per index.
   for (int i = 0; i < 2; ++i) {
-    const Result t = Shell("SLURM_ARRAY_TASK_ID=" + std::to_string(i) + " bash '" +
-                               (emitted / "batch.slurm").string() + "'",
-                           tmp_.path());
+    const ShellResult t = RunShell("SLURM_ARRAY_TASK_ID=" + std::to_string(i) + " bash '" +
+                                       (emitted / "batch.slurm").string() + "'",
+                                   tmp_.path());
     ASSERT_EQ(t.code, 0) << t.err;
   }
   // --threads=2 reaches run, so the records differ from the local run in exactly that flag.
@@ -165,12 +149,12 @@ TEST_F(BatchCliTest, OnlyMissingResumesAfterTheBatchProcessIsKilled) {
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   fs::remove(root_ / "boreas-c" / "SLEEP");
   // Its run child dies with it (PR_SET_PDEATHSIG); the lock frees once it is gone.
-  const Result r = Shell(Batch(out, "--only_missing"), tmp_.path());
+  const ShellResult r = RunShell(Batch(out, "--only_missing"), tmp_.path());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("skip boreas-a (already finished)"), std::string::npos) << r.err;
   EXPECT_EQ(Runs("boreas-a"), 1);
   EXPECT_EQ(Runs("boreas-c"), 2);
-  ASSERT_EQ(Shell(Batch(ref), tmp_.path()).code, 0);
+  ASSERT_EQ(RunShell(Batch(ref), tmp_.path()).code, 0);
   EXPECT_EQ(TreeWithoutVersion(out), TreeWithoutVersion(ref));
 }
 

@@ -31,13 +31,6 @@ inline void WriteText(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
-inline std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // A sequence folder with `scans` empty radar/<t>.png files and, optionally, ground truth.
 inline fs::path MakeSequence(const fs::path& root, const std::string& name, int scans,
                              bool ground_truth = true) {

@@ -21,30 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void WriteText(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << text;
-}
-
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-Result Shell(const std::string& cmd, const fs::path& tmp) {
-  const fs::path o = tmp / "stdout.txt", e = tmp / "stderr.txt";
-  const int status = std::system((cmd + " >'" + o.string() + "' 2>'" + e.string() + "'").c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = ReadText(o);
-  r.err = ReadText(e);
-  return r;
 }
 
 const std::string kSeq = "boreas-2030-02-02-00-00";
@@ -54,12 +32,12 @@ class RunFaultsTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir();
     const fs::path seq = Clean();
-    const Result sim =
-        Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
-                  "--duration_s=6 --seed=3 --progress=false " + "--out='" + seq.string() + "'",
-              dir_->path());
+    const ShellResult sim =
+        RunShell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
+                     "--duration_s=6 --seed=3 --progress=false " + "--out='" + seq.string() + "'",
+                 dir_->path());
     ASSERT_EQ(sim.code, 0) << sim.err;
-    const Result run = RunOn(seq, CleanOut(), "");
+    const ShellResult run = RunOn(seq, CleanOut(), "");
     ASSERT_EQ(run.code, 0) << run.err;
   }
   static void TearDownTestSuite() {
@@ -69,10 +47,10 @@ class RunFaultsTest : public ::testing::Test {
 
   static fs::path Clean() { return dir_->path() / "clean" / kSeq; }
   static fs::path CleanOut() { return dir_->path() / "clean_out"; }
-  static Result RunOn(const fs::path& seq, const fs::path& out, const std::string& extra) {
-    return Shell(std::string(THREEDRO_BIN) + " run --progress=false --sequence='" + seq.string() +
-                     "' --out='" + out.string() + "' " + extra,
-                 dir_->path());
+  static ShellResult RunOn(const fs::path& seq, const fs::path& out, const std::string& extra) {
+    return RunShell(std::string(THREEDRO_BIN) + " run --progress=false --sequence='" +
+                        seq.string() + "' --out='" + out.string() + "' " + extra,
+                    dir_->path());
   }
   // A copy of the clean sequence to damage.
   fs::path Copy() {
@@ -108,7 +86,7 @@ TEST_F(RunFaultsTest, CorruptScanIsSkippedByDefaultAndBridged) {
   const fs::path bad = scans[scans.size() / 2];
   Truncate(bad);
   const fs::path out = tmp_.path() / "out";
-  const Result r = RunOn(seq, out, "");
+  const ShellResult r = RunOn(seq, out, "");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: skipped corrupt scan"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(bad.filename().string()), std::string::npos) << r.err;
@@ -148,7 +126,7 @@ TEST_F(RunFaultsTest, CorruptScanFailsOnRequestAndWritesNothing) {
   const fs::path bad = scans[scans.size() / 2];
   Truncate(bad);
   const fs::path out = tmp_.path() / "out";
-  const Result r = RunOn(seq, out, "--corrupt_scan=fail");
+  const ShellResult r = RunOn(seq, out, "--corrupt_scan=fail");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find(bad.string()), std::string::npos) << "the error names the file:\n" << r.err;
   EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
@@ -158,7 +136,7 @@ TEST_F(RunFaultsTest, CorruptScanFailsOnRequestAndWritesNothing) {
   // The same from the config file's top-level key.
   const fs::path cfg = tmp_.path() / "fail.yaml";
   WriteText(cfg, "corrupt_scan: fail\n");
-  const Result c = RunOn(seq, out, "--config='" + cfg.string() + "'");
+  const ShellResult c = RunOn(seq, out, "--config='" + cfg.string() + "'");
   EXPECT_NE(c.code, 0);
   EXPECT_NE(c.err.find(bad.string()), std::string::npos) << c.err;
   EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
@@ -169,7 +147,7 @@ TEST_F(RunFaultsTest, TooManyConsecutiveCorruptScansFailTheRun) {
   const auto scans = Scans(seq);
   for (size_t k = 4; k < 4 + 6; ++k) Truncate(scans[k]);  // 6 > the default 5
   const fs::path out = tmp_.path() / "out";
-  const Result r = RunOn(seq, out, "");
+  const ShellResult r = RunOn(seq, out, "");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("6 consecutive unreadable scans"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(scans[9].string()), std::string::npos) << r.err;
@@ -191,7 +169,7 @@ TEST_F(RunFaultsTest, LongImuGapIsFlaggedAndTheRunCompletes) {
   core::WriteDmuImuCsv(imu_csv.string(), imu);
 
   const fs::path out = tmp_.path() / "out";
-  const Result r = RunOn(seq, out, "");
+  const ShellResult r = RunOn(seq, out, "");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("IMU gap of"), std::string::npos) << r.err;
   const std::string log = DroLog(out);
@@ -205,17 +183,17 @@ TEST_F(RunFaultsTest, LongImuGapIsFlaggedAndTheRunCompletes) {
 
 TEST_F(RunFaultsTest, ImuDropOutsAreBridged) {
   const fs::path seq = tmp_.path() / kSeq;
-  const Result sim = Shell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
-                               "--duration_s=6 --seed=3 --progress=false " +
-                               "--imu_dropout=0.05 --out='" + seq.string() + "'",
-                           tmp_.path());
+  const ShellResult sim = RunShell(std::string(THREEDRO_BIN) + " simulate --route=straight " +
+                                       "--duration_s=6 --seed=3 --progress=false " +
+                                       "--imu_dropout=0.05 --out='" + seq.string() + "'",
+                                   tmp_.path());
   ASSERT_EQ(sim.code, 0) << sim.err;
   const auto imu = core::ReadDmuImuCsv((seq / "imu" / "dmu_imu.csv").string());
   const auto full = core::ReadDmuImuCsv((Clean() / "imu" / "dmu_imu.csv").string());
   ASSERT_LT(imu.size(), full.size() * 0.97) << "the simulator dropped samples";
 
   const fs::path out = tmp_.path() / "out";
-  const Result r = RunOn(seq, out, "");
+  const ShellResult r = RunOn(seq, out, "");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("IMU gap of"), std::string::npos) << r.err;
   const std::string log = DroLog(out);

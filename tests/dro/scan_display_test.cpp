@@ -314,22 +314,6 @@ TEST_F(ScanDisplayTest, UnwritableFolderIsAClearError) {
 // The CLI: `threedro run --display-dir DIR --display_every 3` on a 2 s simulated sequence writes
 // images for scans 0, 3, 6 (sequence indices, with their file-name times) and nothing else; a
 // folder that cannot be created fails the run before anything is processed or written.
-struct Shell {
-  int code = -1;
-  std::string err;
-};
-
-Shell RunShell(const std::string& cmd, const fs::path& tmp) {
-  const fs::path e = tmp / "stderr.txt";
-  const int status = std::system((cmd + " >/dev/null 2>'" + e.string() + "'").c_str());
-  Shell r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(e);
-  std::ostringstream s;
-  s << in.rdbuf();
-  r.err = s.str();
-  return r;
-}
 
 TEST(ScanDisplayCliTest, RunWritesImagesOfEveryNthScan) {
   TempDir tmp;
@@ -347,10 +331,10 @@ TEST(ScanDisplayCliTest, RunWritesImagesOfEveryNthScan) {
   ASSERT_GE(stamps.size(), 7u);
 
   const fs::path disp = tmp.path() / "display";
-  const Shell ok = RunShell(bin + " run --progress=true --sequence='" + seq.string() + "' --out='" +
-                                (tmp.path() / "out").string() + "' --display-dir='" +
-                                disp.string() + "' --display_every=3",
-                            tmp.path());
+  const ShellResult ok = RunShell(bin + " run --progress=true --sequence='" + seq.string() +
+                                      "' --out='" + (tmp.path() / "out").string() +
+                                      "' --display-dir='" + disp.string() + "' --display_every=3",
+                                  tmp.path());
   ASSERT_EQ(ok.code, 0) << ok.err;
   std::set<std::string> names, expected;
   for (const auto& e : fs::directory_iterator(disp)) names.insert(e.path().filename().string());
@@ -371,7 +355,7 @@ TEST(ScanDisplayCliTest, RunWritesImagesOfEveryNthScan) {
   const fs::path file = tmp.path() / "a_file";
   std::ofstream(file) << "x";
   const fs::path out2 = tmp.path() / "out2";
-  const Shell bad =
+  const ShellResult bad =
       RunShell(bin + " run --progress=false --sequence='" + seq.string() + "' --out='" +
                    out2.string() + "' --display-dir='" + (file / "d").string() + "'",
                tmp.path());

@@ -41,12 +41,7 @@ std::string ErrorOf(const std::function<void()>& f) {
   return "";
 }
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::ReadText;
 
 TEST(OdometryEvaluation, PerfectPredictionHasNoError) {
   const auto gt = testing::MakeGroundTruth(600);  // 1500 m
