@@ -118,15 +118,9 @@ int RunDro() {
       << "final_cost,degraded,direct_pixels,doppler_pixels,preprocess_s,setup_s,solve_s,map_s,"
       << "termination\n";
   dro.SetCallback([&](const solvers::ScanResult& r) {
-    core::VelocityRecord v;
-    v.scan_us = r.stamp_us;
-    v.first_azimuth_us = r.first_azimuth_us;
-    v.last_azimuth_us = r.last_azimuth_us;
-    v.v_mps = Eigen::Vector3d(r.v_mps.x(), r.v_mps.y(), 0.0);
-    velocities.push_back(v);
+    velocities.push_back(solvers::VelocityRecordOf(r));
     if (poses.empty()) T_world_0 = r.T_world_stamp;
-    // T_k_0 = inv(T_world_k) * T_world_0.
-    poses.push_back({r.stamp_us, (r.T_world_stamp.Inverse() * T_world_0).ToSE3()});
+    poses.push_back(solvers::Se2PoseOf(r, T_world_0));
     degraded += r.degraded ? 1 : 0;
     total.preprocess_s += r.times.preprocess_s;
     total.setup_s += r.times.setup_s;

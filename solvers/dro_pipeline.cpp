@@ -33,6 +33,19 @@ core::LocalMapConfig MapConfig(const DroConfig& c) {
 
 }  // namespace
 
+core::VelocityRecord VelocityRecordOf(const ScanResult& r) {
+  core::VelocityRecord v;
+  v.scan_us = r.stamp_us;
+  v.first_azimuth_us = r.first_azimuth_us;
+  v.last_azimuth_us = r.last_azimuth_us;
+  v.v_mps = Eigen::Vector3d(r.v_mps.x(), r.v_mps.y(), 0.0);
+  return v;
+}
+
+core::StampedPose Se2PoseOf(const ScanResult& r, const core::Pose2& T_world_0) {
+  return {r.stamp_us, (r.T_world_stamp.Inverse() * T_world_0).ToSE3()};
+}
+
 struct DroPipeline::Scan {
   core::PreprocessedScan pre;
   std::vector<core::YawRateSample> yaw_rates;  // bias removed

@@ -61,6 +61,13 @@ struct ScanResult {
   StageTimes times;
 };
 
+// The scan's velocity record for the velocity CSV and the SE(3) stage (v_z = 0: that stage adds
+// it).
+core::VelocityRecord VelocityRecordOf(const ScanResult& r);
+// The scan's DRO SE(2) odometry pose, T_k_0 = inv(T_world_k) * T_world_0, T_world_0 the first
+// scan's pose.
+core::StampedPose Se2PoseOf(const ScanResult& r, const core::Pose2& T_world_0);
+
 class DroPipeline {
  public:
   using Callback = std::function<void(const ScanResult&)>;

@@ -176,15 +176,8 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   std::vector<core::VelocityRecord> records;
   std::vector<core::StampedPose> se2;
   for (const auto& r : results) {
-    core::VelocityRecord v;
-    v.scan_us = r.stamp_us;
-    v.first_azimuth_us = r.first_azimuth_us;
-    v.last_azimuth_us = r.last_azimuth_us;
-    v.v_mps = Eigen::Vector3d(r.v_mps.x(), r.v_mps.y(), 0.0);
-    records.push_back(v);
-    // T_k_0 = inv(T_world_k) * T_world_0.
-    se2.push_back(
-        {r.stamp_us, (r.T_world_stamp.Inverse() * results.front().T_world_stamp).ToSE3()});
+    records.push_back(VelocityRecordOf(r));
+    se2.push_back(Se2PoseOf(r, results.front().T_world_stamp));
   }
 
   // SE(3) integration: one pass over the sequence.
