@@ -120,6 +120,9 @@ PoseIntegratorConfig PoseIntegratorConfigFromYaml(const YAML::Node& node,
       ReadKey<double>(node, "gyro_bias_stationary_speed_mps", c.bias.stationary_speed_mps);
   c.bias.max_change_radps =
       ReadKey<double>(node, "gyro_bias_max_change_radps", c.bias.max_change_radps);
+  c.bias.max_spread_radps =
+      ReadKey<double>(node, "gyro_bias_max_spread_radps", c.bias.max_spread_radps);
+  c.bias.min_stop_s = ReadKey<double>(node, "gyro_bias_min_stop_s", c.bias.min_stop_s);
   c.bias.initial_bias_radps =
       ReadVectorKey<3>(node, "gyro_bias_radps", Eigen::Vector3d(c.bias.initial_bias_radps));
   c.exact_twist_step = ReadKey<bool>(node, "integration_exact_twist", c.exact_twist_step);
@@ -156,7 +159,23 @@ std::vector<core::ImuSample> SubtractGyroBias(const std::vector<core::ImuSample>
     const auto slow = [&](size_t i) {
       return records[i].v_mps.head<2>().norm() < config.stationary_speed_mps;
     };
+    // The current stop: consecutive stationary scans whose means agree; it feeds the bias once it
+    // lasts min_stop_s, and from then on scan by scan.
+    Eigen::Vector3d stop_sum = Eigen::Vector3d::Zero();
+    long stop_n = 0;
+    int stop_scans = 0;
+    size_t stop_first = 0;
+    double stop_s = 0.0;
+    bool stop_committed = false;
+    auto end_stop = [&] {
+      stop_sum.setZero();
+      stop_n = 0;
+      stop_scans = 0;
+      stop_s = 0.0;
+      stop_committed = false;
+    };
     for (size_t i = 0; i < records.size(); ++i) {
+      size_t backfill_from = i;  // a stop that just started to count: its earlier scans too
       // A scan counts as stationary when it and its neighbours are slow: the scans around a stop
       // (or a creep at a few cm/s, which DRO cannot tell from rest) still rotate.
       if (slow(i) && (i == 0 || slow(i - 1)) && (i + 1 == records.size() || slow(i + 1))) {
@@ -167,17 +186,41 @@ std::vector<core::ImuSample> SubtractGyroBias(const std::vector<core::ImuSample>
         for (; it != gyro_radar.end() && it->t_us <= span.second; ++it, ++n) {
           scan_sum += it->gyro_radps;
         }
-        // Once a bias is known, a "stationary" scan whose mean rate is far from it is moving.
-        const bool consistent = count == 0 || (scan_sum / std::max<long>(n, 1) - bias).norm() <=
-                                                  config.max_change_radps;
-        if (n > 0 && consistent) {
-          sum += scan_sum;
-          count += n;
-          ++stationary;
+        if (n == 0) {
+          end_stop();
+        } else {
+          const Eigen::Vector3d mean = scan_sum / static_cast<double>(n);
+          // A scan that strays from its stop's mean is still moving: the stop starts again here.
+          if (stop_n > 0 && (mean - stop_sum / static_cast<double>(stop_n)).cwiseAbs().maxCoeff() >
+                                config.max_spread_radps) {
+            end_stop();
+          }
+          if (stop_n == 0) stop_first = i;
+          stop_sum += scan_sum;
+          stop_n += n;
+          ++stop_scans;
+          stop_s += core::UsToS(span.second - span.first);
+          // Once a bias is known, a "stationary" stop whose mean rate is far from it is moving.
+          const bool consistent =
+              count == 0 ||
+              (stop_sum / static_cast<double>(stop_n) - bias).norm() <= config.max_change_radps;
+          if (consistent && !stop_committed && stop_s >= config.min_stop_s) {
+            sum += stop_sum;  // the whole stop so far
+            count += stop_n;
+            stationary += stop_scans;
+            stop_committed = true;
+            backfill_from = stop_first;
+          } else if (consistent && stop_committed) {
+            sum += scan_sum;
+            count += n;
+            ++stationary;
+          }
         }
+      } else {
+        end_stop();
       }
       if (count > 0) bias = sum / static_cast<double>(count);
-      scan_bias[i] = bias;
+      for (size_t j = backfill_from; j <= i; ++j) scan_bias[j] = bias;
     }
     const std::vector<core::Time_us> switches = VelocitySwitchTimes(records);
     size_t scan = 0;

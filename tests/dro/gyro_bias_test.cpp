@@ -11,6 +11,7 @@
 #include "core/sim/simulator.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
+#include "solvers/pose_integrator.hpp"
 #include "solvers/sequence_runner.hpp"
 #include "test_support.hpp"
 
@@ -94,6 +95,20 @@ TEST(GyroBias, CreepingIsNotAStop) {
               unguarded.final_bias_radps);
   EXPECT_LT(std::abs(guarded.final_bias_radps), 2e-5);
   EXPECT_GT(std::abs(unguarded.final_bias_radps), 1e-4);  // the scene does exercise the guard
+
+  // The SE(3) stage's 3-axis bias, from the same velocities: the stop's creep must not count.
+  std::vector<core::VelocityRecord> records;
+  for (const auto& r : guarded.results) records.push_back(solvers::VelocityRecordOf(r));
+  solvers::PoseIntegratorConfig pc;
+  const auto se3 = solvers::IntegratePoses(records, seq.imu(), solvers::RadarImuRotation(seq), pc);
+  pc.bias.max_spread_radps = 1e9;
+  pc.bias.min_stop_s = 0.0;
+  const auto loose =
+      solvers::IntegratePoses(records, seq.imu(), solvers::RadarImuRotation(seq), pc);
+  std::printf("SE(3) stage bias with the stop guard %.3g, without %.3g rad/s\n",
+              se3.gyro_bias_radps.norm(), loose.gyro_bias_radps.norm());
+  EXPECT_LT(se3.gyro_bias_radps.norm(), 3e-5);
+  EXPECT_GT(loose.gyro_bias_radps.norm(), 1e-4);
 }
 
 }  // namespace
