@@ -157,7 +157,7 @@ int RunDro() {
   feed.faults = faults;
   feed.use_imu = has_gyro;
   feed.prefetch = threads > 1;
-  const size_t n = feed.max_scans > 0 ? std::min(seq.num_scans(), feed.max_scans) : seq.num_scans();
+  const size_t n = solvers::SelectedScans(seq, feed);
   const auto t0 = std::chrono::steady_clock::now();
   const solvers::SequenceRunStats run = solvers::RunSequence(
       seq, &dro, feed,

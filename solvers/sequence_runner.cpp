@@ -8,6 +8,10 @@
 
 namespace threedro::solvers {
 
+size_t SelectedScans(const core::Sequence& seq, const SequenceRunOptions& options) {
+  return options.max_scans > 0 ? std::min(seq.num_scans(), options.max_scans) : seq.num_scans();
+}
+
 SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
                              const SequenceRunOptions& options,
                              const std::function<void(const FedScan&)>& before_process,
@@ -17,9 +21,7 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
     return std::chrono::duration<double>(Clock::now() - a).count();
   };
   SequenceRunStats stats;
-  size_t n = seq.num_scans();
-  if (options.max_scans > 0) n = std::min(n, options.max_scans);
-  stats.num_selected = n;
+  const size_t n = SelectedScans(seq, options);
   const auto t0 = Clock::now();
   // One scan of look-ahead: the IMU window of a scan followed by unreadable ones reaches the next
   // readable scan.

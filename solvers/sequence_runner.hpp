@@ -30,14 +30,16 @@ struct FedScan {
 
 struct SequenceRunStats {
   size_t num_processed = 0;
-  size_t num_selected = 0;  // scans the run covered (max_scans applied)
   std::vector<SkippedScan> skipped;
   double wall_s = 0.0;
 };
 
-// Runs scans [0, n) through `dro` and calls Finish. before_process (optional) sees each scan just
-// before the pipeline; on_skip (optional) each unreadable scan as it is skipped. Throws what the
-// stream and the pipeline throw, and a DataError when no scan at all was readable.
+// How many scans a run covers: the sequence's, capped by max_scans.
+size_t SelectedScans(const core::Sequence& seq, const SequenceRunOptions& options);
+
+// Runs scans [0, SelectedScans) through `dro` and calls Finish. before_process (optional) sees each
+// scan just before the pipeline; on_skip (optional) each unreadable scan as it is skipped. Throws
+// what the stream and the pipeline throw, and a DataError when no scan at all was readable.
 SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
                              const SequenceRunOptions& options,
                              const std::function<void(const FedScan&)>& before_process = {},

@@ -1,7 +1,6 @@
 #include "core/radar/local_map.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
