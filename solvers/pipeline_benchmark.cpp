@@ -197,6 +197,7 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   const size_t m = results.size();
   std::vector<double> pre(m), setup(m), solve(m), map(m), integ(m), total(m);
   std::vector<double> iters(m);
+  double evaluations = 0.0;
   for (size_t k = 0; k < m; ++k) {
     const ScanResult& r = results[k];
     pre[k] = r.times.preprocess_s;
@@ -207,6 +208,7 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
     const double dec = r.index < decode_s.size() ? decode_s[r.index] : 0.0;
     total[k] = dec + pre[k] + setup[k] + solve[k] + map[k] + integ[k];
     iters[k] = r.solve.iterations;
+    evaluations += r.solve.evaluations;
     out.iterations_max = std::max(out.iterations_max, r.solve.iterations);
     out.num_degraded += r.degraded ? 1 : 0;
   }
@@ -224,6 +226,7 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
     for (double x : iters) sum += x;
     out.iterations_mean = sum / m;
     out.iterations_median = Quantile(iters, 0.5);
+    out.evaluations_mean = evaluations / m;
   }
   out.peak_rss_mb = PeakRssMb();
 
@@ -268,7 +271,8 @@ std::string PipelineBenchmarkJson(const PipelineBenchmarkResult& r) {
   }
   o << "  },\n  \"iterations\": {\"mean\": " << JsonNumber(r.iterations_mean)
     << ", \"median\": " << JsonNumber(r.iterations_median) << ", \"max\": " << r.iterations_max
-    << "},\n  \"num_degraded\": " << r.num_degraded
+    << "},\n  \"evaluations_mean\": " << JsonNumber(r.evaluations_mean)
+    << ",\n  \"num_degraded\": " << r.num_degraded
     << ",\n  \"peak_rss_mb\": " << JsonNumber(r.peak_rss_mb) << ",\n";
   KittiJson(o, "se2", r.se2);
   KittiJson(o, "se3", r.se3);
@@ -297,8 +301,8 @@ std::string PipelineBenchmarkText(const PipelineBenchmarkResult& r) {
       << (s.amortised ? "  (amortised)" : "") << "\n";
   }
   o << "ceres iterations per scan: mean " << r.iterations_mean << ", median " << r.iterations_median
-    << ", max " << r.iterations_max << "; degraded " << r.num_degraded << "\npeak RSS "
-    << r.peak_rss_mb << " MB\n";
+    << ", max " << r.iterations_max << "; objective evaluations per scan " << r.evaluations_mean
+    << "; degraded " << r.num_degraded << "\npeak RSS " << r.peak_rss_mb << " MB\n";
   o << std::setprecision(4);
   for (const auto* k : {&r.se2, &r.se3}) {
     o << (k == &r.se2 ? "SE(2)" : "SE(3)") << " KITTI: ";

@@ -60,6 +60,7 @@ struct PipelineBenchmarkResult {
   double iterations_mean = 0.0;
   double iterations_median = 0.0;
   int iterations_max = 0;
+  double evaluations_mean = 0.0;  // cost + gradient evaluations per scan (SolveReport)
   int num_degraded = 0;
   double peak_rss_mb = 0.0;  // process high-water mark (VmHWM)
   KittiFigures se2, se3;

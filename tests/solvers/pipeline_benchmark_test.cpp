@@ -66,7 +66,8 @@ TEST_F(PipelineBenchmarkTest, ReportsEveryFieldAndTheJsonParses) {
   EXPECT_GT(r.Stage("map")->median_ms, 0.0);
   EXPECT_GT(r.iterations_mean, 0.0);
   EXPECT_GE(r.iterations_max, r.iterations_median);
-  EXPECT_GT(r.peak_rss_mb, 10.0);  // a 3001^2 float map alone is 36 MB
+  EXPECT_GE(r.evaluations_mean, r.iterations_mean);  // at least one evaluation per iteration
+  EXPECT_GT(r.peak_rss_mb, 10.0);                    // a 3001^2 float map alone is 36 MB
   // The simulator writes ground truth: velocity accuracy is always available; the KITTI figures
   // only with a 100 m segment, else with a reason.
   ASSERT_TRUE(r.velocity_available) << r.velocity_note;
@@ -91,6 +92,7 @@ TEST_F(PipelineBenchmarkTest, ReportsEveryFieldAndTheJsonParses) {
               1e-6 * r.Stage("total")->p99_ms);
   EXPECT_TRUE(j["stages"]["integrate"]["amortised"].as<bool>());
   EXPECT_NEAR(j["iterations"]["mean"].as<double>(), r.iterations_mean, 1e-9);
+  EXPECT_NEAR(j["evaluations_mean"].as<double>(), r.evaluations_mean, 1e-8 * r.evaluations_mean);
   EXPECT_NEAR(j["peak_rss_mb"].as<double>(), r.peak_rss_mb, 1e-6 * r.peak_rss_mb);
   EXPECT_EQ(j["se2"]["available"].as<bool>(), r.se2.available);
   EXPECT_EQ(j["se3"]["available"].as<bool>(), r.se3.available);
