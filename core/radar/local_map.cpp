@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <thread>
+
+#include "core/radar/local_map_kernel.hpp"
 
 namespace threedro::core {
 namespace {
@@ -33,8 +36,8 @@ void ShiftInPlace(cv::Mat* m, int dr, int dc) {
 
 // Runs body(keys, begin, end, &max) over `threads` threads in contiguous ranges and folds the
 // per-thread maxima into *max.
-template <class Body>
-void ForBlocks(const std::vector<int>& keys, int threads, Body body, float* max) {
+template <class Key, class Body>
+void ForBlocks(const std::vector<Key>& keys, int threads, Body body, float* max) {
   // Contiguous ranges (keys are listed in spatial order): interleaved small chunks would put
   // neighbouring blocks, which share cache lines, on different cores.
   threads = std::max(1, threads);
@@ -75,6 +78,7 @@ float DroppedMax(const cv::Mat& m, int dr, int dc) {
 }  // namespace
 
 LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
+  static_assert(kBlock == kMapBlockCells, "the gap kernel marks blocks of this size");
   if (!(config.resolution_m > 0) || !(config.max_range_m > config.resolution_m) ||
       !(config.alpha > 0 && config.alpha <= 1) || config.recentre_margin_m < 0) {
     throw std::invalid_argument("LocalMap: invalid config (resolution, max range, alpha, margin)");
@@ -85,8 +89,8 @@ LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
   raw_ = cv::Mat::zeros(n, n, CV_32F);
   blurred_ = cv::Mat::zeros(n, n, CV_32F);
   blocks_ = (n + kBlock - 1) / kBlock;
-  refresh_marks_.assign(static_cast<size_t>(blocks_) * blocks_, 0);
-  block_dirty_.assign(refresh_marks_.size(), 0);
+  block_dirty_.assign(static_cast<size_t>(blocks_) * blocks_, 0);
+  block_row_dirty_.assign(blocks_, 0);
 }
 
 Eigen::Vector2d LocalMap::centre_m() const {
@@ -184,9 +188,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
 
   // Every row as a ray in the world: origin, direction, Doppler range shift. Row M is row 0 again,
   // placed one row interval after row M - 1 so that the seam gap is as thin as the others.
-  struct Ray {
-    double px, py, ux, uy, shift;
-  };
+  using Ray = MapRay;
   std::vector<Ray> rays(M + 1);
   for (int i = 0; i < M; ++i) {
     const Pose2& T = scan.T_world_sensor[i];
@@ -219,7 +221,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
       B, static_cast<int>(std::ceil((r_max + spread_m + 2.0 + max_shift_m - off) / bin_m)) + 2);
   const int threads = std::max(1, std::min(config_.threads, 8));
   if (static_cast<int>(thread_marks_.size()) < threads) {
-    thread_marks_.resize(threads, std::vector<unsigned char>(refresh_marks_.size(), 0));
+    thread_marks_.resize(threads, std::vector<unsigned char>(block_dirty_.size(), 0));
     thread_dirty_.resize(threads);
   }
 
@@ -238,13 +240,6 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     while (end_first > 0 && theta[end_first] > 2.0 * M_PI) --end_first;
     while (start_gaps < M && theta[start_gaps] < overlap_rad) ++start_gaps;
   }
-  auto in_end_region = [&](double x, double y) {
-    const Ray& a = rays[end_first];
-    const Ray& b = rays[M];
-    return a.ux * (y - a.py) - a.uy * (x - a.px) >= 0.0 &&
-           b.ux * (y - b.py) - b.uy * (x - b.px) < 0.0 &&
-           b.ux * (x - b.px) + b.uy * (y - b.py) > 0.0;
-  };
   // Gap k (rows k and k + 1) owns the cells left of ray k and right of ray k + 1: the gaps
   // partition the plane around the sensor, so each cell is sampled once, from the two rows it lies
   // between, at its exact range from each row's position. Only the bin runs where either row is
@@ -254,6 +249,25 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     std::vector<unsigned char>& marks = thread_marks_[t];
     std::vector<int>& my_dirty = thread_dirty_[t];
     std::vector<std::pair<double, double>> runs;  // range intervals along ray k
+    GapRunArgs args;
+    args.grid = raw_.ptr<float>(0);
+    args.cols = static_cast<int>(raw_.step1());
+    args.origin_x_m = origin_x_m_;
+    args.origin_y_m = origin_y_m_;
+    args.res_m = res;
+    args.bins = B;
+    args.range_offset_m = off;
+    args.inv_bin_m = inv_res_bins;
+    args.r_min2 = r_min2;
+    args.r_max2 = r_max2;
+    args.centre_x_m = pc.x();
+    args.centre_y_m = pc.y();
+    args.end_a = rays[end_first];
+    args.end_b = rays[M];
+    args.inc = inc;
+    args.blocks_per_row = blocks_;
+    args.marks = marks.data();
+    args.dirty = &my_dirty;
     for (int k = k_begin; k < k_end; ++k) {
       const Ray& ra = rays[k];
       const Ray& rb = rays[k + 1];
@@ -293,6 +307,13 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
           ++jb;
         }
       }
+      args.a = ra;
+      args.b = rb;
+      args.row_a = row_a;
+      args.row_b = row_b;
+      args.sa = sa;
+      args.inv_gap = inv_gap;
+      args.end_test = k < start_gaps;
       for (const auto& run : runs) {
         const double lo = std::max(run.first, 0.0), hi = run.second;
         // Bounding box of the run's quad (the arc's bulge is under 3 mm at 80 m), one cell wider.
@@ -306,75 +327,14 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
             ymax = std::max(ymax, y);
           }
         }
-        const int gr0 = std::max(0, static_cast<int>(std::floor((xmin - origin_x_m_) / res)));
-        const int gr1 = std::min(n - 1, static_cast<int>(std::ceil((xmax - origin_x_m_) / res)));
-        const int gc0 = std::max(0, static_cast<int>(std::floor((ymin - origin_y_m_) / res)));
-        const int gc1 = std::min(n - 1, static_cast<int>(std::ceil((ymax - origin_y_m_) / res)));
-        const double lo2 = lo * lo, hi2 = hi * hi;
-        for (int r = gr0; r <= gr1; ++r) {
-          float* out = raw_.ptr<float>(r);
-          const double x = origin_x_m_ + r * res;
-          const double ex = x - ra.px, fx = x - rb.px, dx = x - pc.x();
-          // Columns between the two rays on this grid row (one cell of slack; the exact side
-          // tests below decide).
-          double ylo = -1e300, yhi = 1e300;
-          if (ra.ux > 1e-9) ylo = std::max(ylo, ra.py + ra.uy * ex / ra.ux);
-          if (ra.ux < -1e-9) yhi = std::min(yhi, ra.py + ra.uy * ex / ra.ux);
-          if (rb.ux > 1e-9) yhi = std::min(yhi, rb.py + rb.uy * fx / rb.ux);
-          if (rb.ux < -1e-9) ylo = std::max(ylo, rb.py + rb.uy * fx / rb.ux);
-          int c_first = gc0, c_last = gc1;
-          if (ylo > -1e299) {
-            c_first =
-                std::max(c_first, static_cast<int>(std::floor((ylo - origin_y_m_) / res)) - 1);
-          }
-          if (yhi < 1e299) {
-            c_last = std::min(c_last, static_cast<int>(std::ceil((yhi - origin_y_m_) / res)) + 1);
-          }
-          for (int c = c_first; c <= c_last; ++c) {
-            const double y = origin_y_m_ + c * res;
-            const double ey = y - ra.py;
-            const double cross_a = ra.ux * ey - ra.uy * ex;
-            if (cross_a < 0.0) continue;
-            const double fy = y - rb.py;
-            if (rb.ux * fy - rb.uy * fx >= 0.0) continue;
-            if (k < start_gaps && in_end_region(x, y)) continue;
-            const double range2_a = ex * ex + ey * ey;
-            if (range2_a < lo2 || range2_a >= hi2) continue;
-            const double dot_a = ra.ux * ex + ra.uy * ey;
-            if (dot_a <= 0.0) continue;
-            const double dy = y - pc.y();
-            const double d2 = dx * dx + dy * dy;
-            if (d2 < r_min2 || d2 > r_max2) continue;
-            // Fraction of the way from row k to row k + 1 (angle at row k's origin; tiny, so
-            // atan's series), and the bin on each row at that row's own range.
-            const double tq = cross_a / dot_a;
-            const double ang = tq * (1.0 + tq * tq * (-1.0 / 3.0 + tq * tq * 0.2));
-            const float fr = static_cast<float>(std::min(1.0, std::max(0.0, ang * inv_gap)));
-            const double fb_a = (std::sqrt(range2_a) - sa) * inv_res_bins;
-            const double fb_b = (std::sqrt(fx * fx + fy * fy) + rb.shift - off) * inv_res_bins;
-            float va = 0.0f, vb = 0.0f;
-            if (fb_a >= 0.0 && fb_a < B - 1) {
-              const int b0 = static_cast<int>(fb_a);
-              const float w = static_cast<float>(fb_a - b0);
-              va = row_a[b0] + w * (row_a[b0 + 1] - row_a[b0]);
-            }
-            if (fb_b >= 0.0 && fb_b < B - 1) {
-              const int b0 = static_cast<int>(fb_b);
-              const float w = static_cast<float>(fb_b - b0);
-              vb = row_b[b0] + w * (row_b[b0 + 1] - row_b[b0]);
-            }
-            const float sample = va + fr * (vb - va);
-            if (sample > 0.0f) {
-              out[c] += inc * sample;
-              raw_max = std::max(raw_max, out[c]);
-              const int key = (r / kBlock) * blocks_ + c / kBlock;
-              if (!marks[key]) {
-                marks[key] = 1;
-                my_dirty.push_back(key);
-              }
-            }
-          }
-        }
+        GapRunArgs& g = args;
+        g.row_first = std::max(0, static_cast<int>(std::floor((xmin - origin_x_m_) / res)));
+        g.row_last = std::min(n - 1, static_cast<int>(std::ceil((xmax - origin_x_m_) / res)));
+        g.col_first = std::max(0, static_cast<int>(std::floor((ymin - origin_y_m_) / res)));
+        g.col_last = std::min(n - 1, static_cast<int>(std::ceil((ymax - origin_y_m_) / res)));
+        g.lo2 = lo * lo;
+        g.hi2 = hi * hi;
+        raw_max = SampleGapRun(g, raw_max);
       }
     }
     *raw_max_out = raw_max;
@@ -408,51 +368,71 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
 
 void LocalMap::RefreshBlurred(const std::vector<int>& dirty) {
   // The blurred copy changes within one cell of a changed raw cell: refresh the changed blocks and
-  // their neighbours (3x3 Gaussian, sigma 0.8 as torchvision's default for a 3-tap kernel).
+  // their neighbours (3x3 Gaussian, sigma 0.8 as torchvision's default for a 3-tap kernel), as
+  // runs of neighbouring blocks along each row of blocks (long rows for the vector kernel).
   const int nb = blocks_;
-  std::vector<int> keys;
-  for (int key : dirty) {
-    block_dirty_[key] = 0;
-    const int br = key / nb, bc = key % nb;
-    for (int a = std::max(0, br - 1); a <= std::min(nb - 1, br + 1); ++a) {
-      for (int b = std::max(0, bc - 1); b <= std::min(nb - 1, bc + 1); ++b) {
-        const int k = a * nb + b;
-        if (!refresh_marks_[k]) {
-          refresh_marks_[k] = 1;
-          keys.push_back(k);
-        }
+  for (int key : dirty) block_row_dirty_[key / nb] = 1;
+  struct Span {
+    int block_row, b0, b1;  // blocks [b0, b1] of one row of blocks
+  };
+  std::vector<Span> spans;
+  std::vector<unsigned char> near(static_cast<size_t>(nb) + 8, 0);  // padded for word reads
+  for (int br = 0; br < nb; ++br) {
+    const int a0 = std::max(0, br - 1), a1 = std::min(nb - 1, br + 1);
+    bool any = false;
+    for (int a = a0; a <= a1; ++a) any = any || block_row_dirty_[a];
+    if (!any) continue;
+    // Blocks of rows br - 1 .. br + 1 that changed, by column; then runs of them, one block wider
+    // on each side (merged when they touch).
+    const unsigned char* d0 = &block_dirty_[static_cast<size_t>(a0) * nb];
+    const unsigned char* d1 = &block_dirty_[static_cast<size_t>(br) * nb];
+    const unsigned char* d2 = &block_dirty_[static_cast<size_t>(a1) * nb];
+    for (int b = 0; b < nb; ++b) near[b] = d0[b] | d1[b] | d2[b];
+    int b = 0;
+    while (b < nb) {
+      std::uint64_t word;
+      std::memcpy(&word, &near[b], sizeof word);
+      if (word == 0) {
+        b += 8;
+        continue;
       }
+      if (!near[b]) {
+        ++b;
+        continue;
+      }
+      int e = b;
+      while (e + 1 < nb && near[e + 1]) ++e;
+      const int s0 = std::max(0, b - 1), s1 = std::min(nb - 1, e + 1);
+      if (!spans.empty() && spans.back().block_row == br && s0 <= spans.back().b1 + 1) {
+        spans.back().b1 = s1;
+      } else {
+        spans.push_back({br, s0, s1});
+      }
+      b = e + 1;
     }
   }
-  for (int k : keys) refresh_marks_[k] = 0;
+  for (int key : dirty) {
+    block_dirty_[key] = 0;
+    block_row_dirty_[key / nb] = 0;
+  }
   const int n = raw_.rows;
   const float w1 = static_cast<float>(std::exp(-1.0 / (2.0 * 0.8 * 0.8)));
   const float k1 = w1 / (1.0f + 2.0f * w1), k0 = 1.0f / (1.0f + 2.0f * w1);
-  auto blur_block = [&](int key, float* mx_out) {
+  auto blur_span = [&](const Span& sp, float* mx_out) {
     float mx = *mx_out;
-    const int r0 = std::max(1, (key / nb) * kBlock),
-              r1 = std::min(n - 1, (key / nb) * kBlock + kBlock);
-    const int c0 = std::max(1, (key % nb) * kBlock),
-              c1 = std::min(n - 1, (key % nb) * kBlock + kBlock);
+    const int r0 = std::max(1, sp.block_row * kBlock),
+              r1 = std::min(n - 1, sp.block_row * kBlock + kBlock);
+    const int c0 = std::max(1, sp.b0 * kBlock), c1 = std::min(n - 1, sp.b1 * kBlock + kBlock);
     for (int r = r0; r < r1; ++r) {
-      const float* up = raw_.ptr<float>(r - 1);
-      const float* mid = raw_.ptr<float>(r);
-      const float* dn = raw_.ptr<float>(r + 1);
-      float* out = blurred_.ptr<float>(r);
-      for (int c = c0; c < c1; ++c) {
-        const float h0 = k1 * (up[c - 1] + up[c + 1]) + k0 * up[c];
-        const float h1 = k1 * (mid[c - 1] + mid[c + 1]) + k0 * mid[c];
-        const float h2 = k1 * (dn[c - 1] + dn[c + 1]) + k0 * dn[c];
-        out[c] = k1 * (h0 + h2) + k0 * h1;
-        mx = std::max(mx, out[c]);
-      }
+      mx = BlurRowSpan(raw_.ptr<float>(r - 1), raw_.ptr<float>(r), raw_.ptr<float>(r + 1),
+                       blurred_.ptr<float>(r), c0, c1, k0, k1, mx);
     }
     *mx_out = mx;
   };
   ForBlocks(
-      keys, config_.threads,
-      [&](const std::vector<int>& ks, size_t b, size_t e, float* mx) {
-        for (size_t k = b; k < e; ++k) blur_block(ks[k], mx);
+      spans, config_.threads,
+      [&](const std::vector<Span>& ss, size_t b, size_t e, float* mx) {
+        for (size_t k = b; k < e; ++k) blur_span(ss[k], mx);
       },
       &blur_max_stored_);
   if (!maxima_valid_) {

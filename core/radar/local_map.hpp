@@ -103,9 +103,10 @@ class LocalMap {
   double decay_ = 1.0;
   float raw_max_stored_ = 0.0f, blur_max_stored_ = 0.0f;  // over the whole grid
   bool maxima_valid_ = true;
-  static constexpr int kBlock = 4;  // granularity of the blurred copy's refresh, in cells
-  int blocks_ = 0;                  // blocks per grid side
-  std::vector<unsigned char> refresh_marks_, block_dirty_;
+  static constexpr int kBlock = 4;          // granularity of the blurred copy's refresh, in cells
+  int blocks_ = 0;                          // blocks per grid side
+  std::vector<unsigned char> block_dirty_;  // blocks whose raw cells changed
+  std::vector<unsigned char> block_row_dirty_;            // rows of blocks with such a block
   std::vector<std::vector<unsigned char>> thread_marks_;  // per worker: blocks it changed
   std::vector<std::vector<int>> thread_dirty_;
   void RefreshBlurred(const std::vector<int>& dirty);

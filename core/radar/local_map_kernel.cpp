@@ -1,0 +1,224 @@
+#include "core/radar/local_map_kernel.hpp"
+
+#include <emmintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+// Two builds of the kernel, picked at load time (GNU ifunc), as in row_filter.cpp. FMA is not
+// enabled and each expression keeps the scalar loop's order, so no build contracts or
+// reassociates anything.
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+#define THREEDRO_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define THREEDRO_KERNEL_CLONES
+#endif
+
+namespace threedro::core {
+namespace {
+
+// GNU vector extensions: four neighbouring cells of a grid row, element-wise IEEE operations.
+typedef double V4d __attribute__((vector_size(32)));
+typedef double V2d __attribute__((vector_size(16)));
+typedef long long V4l __attribute__((vector_size(32)));
+typedef float V4f __attribute__((vector_size(16)));
+typedef int V4i __attribute__((vector_size(16)));
+typedef float V8f __attribute__((vector_size(32)));
+
+constexpr int kLanes = 4;
+static_assert(kMapBlockCells == kLanes, "a lane group is one block column");
+
+// Correctly rounded square roots (the vector extensions have none; SSE2 has).
+__attribute__((always_inline)) inline void Sqrt4(const V4d& v, V4d* out) {
+  const V2d lo = {v[0], v[1]}, hi = {v[2], v[3]};
+  const V2d s_lo = (V2d)_mm_sqrt_pd((__m128d)lo), s_hi = (V2d)_mm_sqrt_pd((__m128d)hi);
+  *out = V4d{s_lo[0], s_lo[1], s_hi[0], s_hi[1]};
+}
+
+// Linear interpolation of `row` at the fractional bins fb where ok (else 0), exactly as
+// row[b0] + w * (row[b0 + 1] - row[b0]) with b0 = (int)fb, w = (float)(fb - b0).
+__attribute__((always_inline)) inline void Interpolate(const float* row, const V4d& fb,
+                                                       const V4l& ok, V4f* out) {
+  const V4d zero = {};
+  const V4d f = ok ? fb : zero;  // index 0 where not ok: a valid read, discarded below
+  const V4i b0 = __builtin_convertvector(f, V4i);
+  const V4f w = __builtin_convertvector(f - __builtin_convertvector(b0, V4d), V4f);
+  const V4f v0 = {row[b0[0]], row[b0[1]], row[b0[2]], row[b0[3]]};
+  const V4f v1 = {row[b0[0] + 1], row[b0[1] + 1], row[b0[2] + 1], row[b0[3] + 1]};
+  const V4f d = v1 - v0;
+  const V4f wd = w * d;
+  const V4f v = v0 + wd;
+  const V4i ok_i = __builtin_convertvector(ok, V4i);
+  const V4f zf = {};
+  *out = ok_i ? v : zf;
+}
+
+}  // namespace
+
+THREEDRO_KERNEL_CLONES
+float SampleGapRun(const GapRunArgs& g, float raw_max) {
+  if (g.bins < 2) return raw_max;  // no bin pair to interpolate: every sample is 0
+  const MapRay& ra = g.a;
+  const MapRay& rb = g.b;
+  const double res = g.res_m;
+  const V4d iota = {0.0, 1.0, 2.0, 3.0};
+  const V4d zero = {};
+  const V4d one = zero + 1.0;
+  const double last_bin = g.bins - 1;
+  const V4f zf = {};
+  V4f mx4 = zf;
+  for (int r = g.row_first; r <= g.row_last; ++r) {
+    float* out = g.grid + static_cast<size_t>(r) * g.cols;
+    const double x = g.origin_x_m + r * res;
+    const double ex = x - ra.px, fx = x - rb.px, dx = x - g.centre_x_m;
+    // Columns between the two rays on this grid row (one cell of slack; the exact side tests
+    // below decide).
+    double ylo = -1e300, yhi = 1e300;
+    if (ra.ux > 1e-9) ylo = std::max(ylo, ra.py + ra.uy * ex / ra.ux);
+    if (ra.ux < -1e-9) yhi = std::min(yhi, ra.py + ra.uy * ex / ra.ux);
+    if (rb.ux > 1e-9) yhi = std::min(yhi, rb.py + rb.uy * fx / rb.ux);
+    if (rb.ux < -1e-9) ylo = std::max(ylo, rb.py + rb.uy * fx / rb.ux);
+    int c_first = g.col_first, c_last = g.col_last;
+    if (ylo > -1e299) {
+      c_first = std::max(c_first, static_cast<int>(std::floor((ylo - g.origin_y_m) / res)) - 1);
+    }
+    if (yhi < 1e299) {
+      c_last = std::min(c_last, static_cast<int>(std::ceil((yhi - g.origin_y_m) / res)) + 1);
+    }
+    if (c_first > c_last) continue;
+    // Per-row terms of the per-cell expressions (each the same product the cell loop formed).
+    const double uyex = ra.uy * ex, uxex = ra.ux * ex, exex = ex * ex;
+    const double buyfx = rb.uy * fx, fxfx = fx * fx, dxdx = dx * dx;
+    const MapRay& ea = g.end_a;
+    const MapRay& eb = g.end_b;
+    const double e_uy_a = ea.uy * (x - ea.px), e_uy_b = eb.uy * (x - eb.px),
+                 e_ux_b = eb.ux * (x - eb.px);
+    const V4d c_last_d = zero + static_cast<double>(c_last);
+    const int key_row = (r / kMapBlockCells) * g.blocks_per_row;
+    for (int c = c_first; c <= c_last; c += kLanes) {
+      const V4d cd = iota + static_cast<double>(c);
+      const V4d y = g.origin_y_m + cd * res;
+      const V4d ey = y - ra.py;
+      const V4d cross_a = ra.ux * ey - uyex;
+      const V4d fy = y - rb.py;
+      const V4d cross_b = rb.ux * fy - buyfx;
+      const V4d range2_a = exex + ey * ey;
+      const V4d dot_a = uxex + ra.uy * ey;
+      const V4d dy = y - g.centre_y_m;
+      const V4d d2 = dxdx + dy * dy;
+      // The scalar loop's tests, negated as written so that they decide alike.
+      V4l m = (cd <= c_last_d) & ~(cross_a < 0.0) & ~(cross_b >= 0.0) & ~(range2_a < g.lo2) &
+              ~(range2_a >= g.hi2) & ~(dot_a <= 0.0) & ~(d2 < g.r_min2) & ~(d2 > g.r_max2);
+      if (g.end_test) {
+        const V4l in_end = (ea.ux * (y - ea.py) - e_uy_a >= 0.0) &
+                           (eb.ux * (y - eb.py) - e_uy_b < 0.0) &
+                           (e_ux_b + eb.uy * (y - eb.py) > 0.0);
+        m &= ~in_end;
+      }
+      if (!(m[0] | m[1] | m[2] | m[3])) continue;
+      // Fraction of the way from row a to row b (angle at a's origin; tiny, so atan's series),
+      // and the bin on each row at that row's own range.
+      const V4d tq = cross_a / dot_a;
+      const V4d ang = tq * (1.0 + tq * tq * (-1.0 / 3.0 + tq * tq * 0.2));
+      V4d q = ang * g.inv_gap;
+      q = zero < q ? q : zero;  // std::max(0.0, q)
+      q = q < one ? q : one;    // std::min(1.0, q)
+      const V4f fr = __builtin_convertvector(q, V4f);
+      V4d root_a, root_b;
+      Sqrt4(range2_a, &root_a);
+      const V4d range2_b = fxfx + fy * fy;
+      Sqrt4(range2_b, &root_b);
+      const V4d fb_a = (root_a - g.sa) * g.inv_bin_m;
+      const V4d fb_b = (root_b + rb.shift - g.range_offset_m) * g.inv_bin_m;
+      const V4l ok_a = m & (fb_a >= 0.0) & (fb_a < last_bin);
+      const V4l ok_b = m & (fb_b >= 0.0) & (fb_b < last_bin);
+      if (!((ok_a[0] | ok_a[1] | ok_a[2] | ok_a[3]) | (ok_b[0] | ok_b[1] | ok_b[2] | ok_b[3]))) {
+        continue;
+      }
+      V4f va, vb;
+      Interpolate(g.row_a, fb_a, ok_a, &va);
+      Interpolate(g.row_b, fb_b, ok_b, &vb);
+      const V4f dv = vb - va;
+      const V4f frdv = fr * dv;
+      const V4f sample = va + frdv;
+      const V4i write = __builtin_convertvector(m, V4i) & (sample > zf);
+      const unsigned bits = (write[0] & 1u) | (write[1] & 2u) | (write[2] & 4u) | (write[3] & 8u);
+      if (bits == 0) continue;
+      const V4f add = g.inc * sample;
+      if (bits == 0xFu) {
+        // All four cells are written (and inside [c, c_last]).
+        V4f cur;
+        std::memcpy(&cur, out + c, sizeof cur);
+        const V4f next = cur + add;
+        std::memcpy(out + c, &next, sizeof next);
+        mx4 = mx4 < next ? next : mx4;
+      } else {
+        // Only the written cells: a neighbour may belong to a gap of another thread.
+        for (int l = 0; l < kLanes; ++l) {
+          if (bits >> l & 1u) {
+            out[c + l] += add[l];
+            raw_max = std::max(raw_max, out[c + l]);
+          }
+        }
+      }
+      const int first = c + __builtin_ctz(bits), last = c + 31 - __builtin_clz(bits);
+      for (int key = key_row + first / kMapBlockCells; key <= key_row + last / kMapBlockCells;
+           ++key) {
+        if (!g.marks[key]) {
+          g.marks[key] = 1;
+          g.dirty->push_back(key);
+        }
+      }
+    }
+  }
+  for (int l = 0; l < kLanes; ++l) raw_max = std::max(raw_max, mx4[l]);
+  return raw_max;
+}
+
+namespace {
+
+// h(row) at the 8 cells from p, as k1 * (p[-1] + p[1]) + k0 * p[0].
+__attribute__((always_inline)) inline void Horizontal8(const float* p, float k0, float k1, V8f* h) {
+  V8f l, m, r;
+  std::memcpy(&l, p - 1, sizeof l);
+  std::memcpy(&m, p, sizeof m);
+  std::memcpy(&r, p + 1, sizeof r);
+  const V8f s = l + r;
+  const V8f a = k1 * s;
+  const V8f b = k0 * m;
+  *h = a + b;
+}
+
+}  // namespace
+
+THREEDRO_KERNEL_CLONES
+float BlurRowSpan(const float* up, const float* mid, const float* dn, float* out, int c0, int c1,
+                  float k0, float k1, float mx) {
+  const V8f zero = {};
+  V8f mx8 = zero + mx;
+  int c = c0;
+  for (; c + 8 <= c1; c += 8) {
+    V8f h0, h1, h2;
+    Horizontal8(up + c, k0, k1, &h0);
+    Horizontal8(mid + c, k0, k1, &h1);
+    Horizontal8(dn + c, k0, k1, &h2);
+    const V8f s = h0 + h2;
+    const V8f a = k1 * s;
+    const V8f b = k0 * h1;
+    const V8f o = a + b;
+    std::memcpy(out + c, &o, sizeof o);
+    mx8 = mx8 < o ? o : mx8;
+  }
+  for (int l = 0; l < 8; ++l) mx = std::max(mx, mx8[l]);
+  for (; c < c1; ++c) {
+    const float h0 = k1 * (up[c - 1] + up[c + 1]) + k0 * up[c];
+    const float h1 = k1 * (mid[c - 1] + mid[c + 1]) + k0 * mid[c];
+    const float h2 = k1 * (dn[c - 1] + dn[c + 1]) + k0 * dn[c];
+    out[c] = k1 * (h0 + h2) + k0 * h1;
+    mx = std::max(mx, out[c]);
+  }
+  return mx;
+}
+
+}  // namespace threedro::core

@@ -1,0 +1,62 @@
+// The cell loop of the local-map update (LocalMap::Update): samples one run of one gap between
+// two rows into the grid. Written for speed with the exact floating-point operations of the plain
+// per-cell loop it replaces (the same expressions in the same order, no FMA, no reassociation;
+// lanes only evaluate neighbouring cells side by side), so the grid is bit-identical on every
+// instruction set. On x86-64 Linux it is compiled twice (AVX2 and baseline SSE2) and the faster
+// build is chosen when loaded. docs/conventions.md, "Local map update", has the geometry.
+#pragma once
+
+#include <vector>
+
+namespace threedro::core {
+
+// Side of the square blocks in which the blurred copy is refreshed, in cells.
+constexpr int kMapBlockCells = 4;
+
+// One row of the scan as a ray in the world: origin, unit direction, Doppler range shift.
+struct MapRay {
+  double px = 0.0, py = 0.0, ux = 0.0, uy = 0.0, shift = 0.0;
+};
+
+// The cells of grid rows [row_first, row_last], columns [col_first, col_last] (clipped further
+// per grid row to the columns between the two rays, with one cell of slack) that are on the left
+// of ray a, strictly on the right of ray b, at a squared range from a's origin in [lo2, hi2),
+// ahead of a, at a squared distance from the centre in [r_min2, r_max2] and, when end_test, not
+// in the end region (left of end_a, right of and ahead of end_b), get stored += inc * sample
+// where the sample is positive.
+struct GapRunArgs {
+  // Grid: `cols` floats per row; cell (r, c) is at (origin_x + r res, origin_y + c res).
+  float* grid = nullptr;
+  int cols = 0;
+  double origin_x_m = 0.0, origin_y_m = 0.0, res_m = 0.0;
+  int row_first = 0, row_last = -1, col_first = 0, col_last = -1;
+  MapRay a, b;
+  const float* row_a = nullptr;  // the two rows' bins
+  const float* row_b = nullptr;
+  int bins = 0;
+  double sa = 0.0;  // range offset - a's shift: bin of a = (range - sa) / bin size
+  double range_offset_m = 0.0;
+  double inv_bin_m = 0.0;
+  double inv_gap = 0.0;  // 1 / angle between the rays
+  double lo2 = 0.0, hi2 = 0.0, r_min2 = 0.0, r_max2 = 0.0;
+  double centre_x_m = 0.0, centre_y_m = 0.0;
+  bool end_test = false;
+  MapRay end_a, end_b;
+  float inc = 0.0f;
+  // Refresh marks of the written cells' blocks (kMapBlockCells square, blocks_per_row per grid
+  // side): a block is appended to *dirty the first time it is marked.
+  int blocks_per_row = 0;
+  unsigned char* marks = nullptr;
+  std::vector<int>* dirty = nullptr;
+};
+
+// Returns max(raw_max, every written cell's new stored value).
+float SampleGapRun(const GapRunArgs& args, float raw_max);
+
+// One grid row of the separable 3x3 blur, out[c] = k1 (h(up) + h(dn)) + k0 h(mid) with
+// h(row) = k1 (row[c - 1] + row[c + 1]) + k0 row[c], for c in [c0, c1) (c0 >= 1). Returns the
+// maximum of mx and the written values.
+float BlurRowSpan(const float* up, const float* mid, const float* dn, float* out, int c0, int c1,
+                  float k0, float k1, float mx);
+
+}  // namespace threedro::core
