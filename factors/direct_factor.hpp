@@ -14,16 +14,18 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <memory>
-#include <thread>
 #include <type_traits>
 #include <vector>
 
 #include "core/radar/local_map.hpp"
 #include "core/radar/motion_model.hpp"
 #include "core/radar/preprocess.hpp"
+#include "factors/direct_row_kernels.hpp"
 #include "factors/doppler_factor.hpp"
 #include "factors/loss_params.hpp"
+#include "factors/worker_thread.hpp"
 
 namespace threedro::factors {
 
@@ -139,48 +141,37 @@ class DirectScore {
   }
 
  private:
-  // Sum over pixels [b, end) of the row whose grid position is c + d * r_j. The pixel loop runs in
-  // doubles (bilinear value and slope, the loss's value and slope through a 1-D Jet); T enters once
-  // per row by the chain rule through c and d, so derivatives are exactly the Jet ones and an
-  // evaluation costs the same for T = double and T = Jet.
+  // Sum over pixels [b, end) of the row whose grid position is c + d * r_j. The pixel passes run
+  // in doubles over blocks (factors/direct_row_kernels.hpp: bilinear value and slopes, the loss's
+  // value and slope through a 1-D Jet, the chain-rule products and sums); T enters once per row by
+  // the chain rule through c and d, so derivatives are exactly the Jet ones and an evaluation
+  // costs the same for T = double and T = Jet.
   template <typename T>
   T RowScore(int b, int end, const Eigen::Matrix<T, 2, 1>& c,
              const Eigen::Matrix<T, 2, 1>& d) const {
     constexpr bool kJet = !std::is_same_v<T, double>;
     const double cx = core::ScalarPart(c.x()), cy = core::ScalarPart(c.y());
     const double dx = core::ScalarPart(d.x()), dy = core::ScalarPart(d.y());
-    const double scale = map_.scale;
-    const int rows = map_.rows, cols = map_.cols, stride = map_.stride;
-    double value = 0.0, s_cx = 0.0, s_dx = 0.0, s_cy = 0.0, s_dy = 0.0;
-    for (int j = b; j < end; ++j) {
-      const double r = px_->range_m[j];
-      const double gr = cx + dx * r, gc = cy + dy * r;
-      if (!(gr >= 0.0 && gc >= 0.0 && gr < rows - 1 && gc < cols - 1)) continue;  // M = 0
-      const int r0 = static_cast<int>(gr), c0 = static_cast<int>(gc);
-      const double fr = gr - r0, fc = gc - c0;
-      const float* p = map_.data + static_cast<size_t>(r0) * stride + c0;
-      const double v00 = p[0], v01 = p[1], v10 = p[stride], v11 = p[stride + 1];
-      const double cross = v00 - v01 - v10 + v11;
-      const double m = scale * (v00 + fr * (v10 - v00) + fc * (v01 - v00) + fr * fc * cross);
-      const double w = weights_ ? (*weights_)[j] : 1.0;
+    BilinearBlock block;
+    alignas(32) double l[kDirectBlock], dl[kDirectBlock];
+    double sums[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // value, s_cx, s_dx, s_cy, s_dy
+    for (int j = b; j < end; j += kDirectBlock) {
+      const int n = std::min(kDirectBlock, end - j);
+      const double* r = px_->range_m.data() + j;
+      SampleBilinearBlock(map_, cx, cy, dx, dy, r, weights_ ? weights_->data() + j : nullptr, n,
+                          &block);
+      LossBlock<Loss, kJet>(loss_, px_->psi.data() + j, block.m, n, l, dl);
       if constexpr (kJet) {
-        const ceres::Jet<double, 1> l = loss_(px_->psi[j], ceres::Jet<double, 1>(m, 0));
-        value += w * l.a;
-        const double g = w * l.v[0] * scale;
-        const double g_r = g * ((v10 - v00) + fc * cross), g_c = g * ((v01 - v00) + fr * cross);
-        s_cx += g_r;
-        s_dx += g_r * r;
-        s_cy += g_c;
-        s_dy += g_c * r;
+        AccumulateBlock(block, l, dl, r, n, map_.scale, sums);
       } else {
-        value += w * loss_(px_->psi[j], m);
+        AccumulateValueBlock(block, l, n, &sums[0]);
       }
     }
     if constexpr (kJet) {
-      return T(value) + s_cx * (c.x() - cx) + s_dx * (d.x() - dx) + s_cy * (c.y() - cy) +
-             s_dy * (d.y() - dy);
+      return T(sums[0]) + sums[1] * (c.x() - cx) + sums[2] * (d.x() - dx) + sums[3] * (c.y() - cy) +
+             sums[4] * (d.y() - dy);
     } else {
-      return value;
+      return sums[0];
     }
   }
 
@@ -201,8 +192,9 @@ struct ObjectiveInputs {
   double vy_bias_mps = 0.0;
   LossParams loss_params;
   int num_parameters = 2;  // 2 (vx, vy) or 3 (vx, vy, yaw rate)
-  // 2: a worker thread sums part of the direct rows while this one does the rest and the Doppler
-  // term. The split is fixed by the pixel counts, so 1 and 2 threads give the same bits.
+  // 2: a worker thread (one per objective, kept for its lifetime) sums part of the direct rows
+  // while this one does the rest and the Doppler term. The split is fixed by the pixel counts, so 1
+  // and 2 threads give the same bits.
   int threads = 1;
 };
 
@@ -214,17 +206,21 @@ int DirectSplitRow(const DirectPixels& px);
 template <class Loss>
 struct DroCostFunctor {
   DroCostFunctor(const ObjectiveInputs& in, Loss loss)
-      : in_(in), direct_(in.pixels, in.map, std::move(loss), in.vy_bias_mps, in.weights) {}
+      : in_(in), direct_(in.pixels, in.map, std::move(loss), in.vy_bias_mps, in.weights) {
+    // One worker for the objective's lifetime (a solve's ~14 evaluations), not one per evaluation.
+    if (in_.threads > 1 && in_.pixels != nullptr) worker_ = std::make_unique<WorkerThread>();
+  }
   template <typename T>
   bool operator()(const T* x, T* cost) const {
     T s(0.0);
     if (in_.pixels != nullptr) {
       T head(0.0), tail(0.0), doppler(0.0);
-      if (in_.threads > 1) {
-        std::thread worker([&] { tail = direct_.Rows(x, split_, in_.pixels->num_rows()); });
+      if (worker_) {
+        auto tail_job = [&] { tail = direct_.Rows(x, split_, in_.pixels->num_rows()); };
+        worker_->Run(&tail_job);
         head = direct_.Rows(x, 0, split_);
         if (in_.doppler != nullptr) doppler = in_.doppler->Score(x);
-        worker.join();
+        worker_->Wait();
       } else {
         head = direct_.Rows(x, 0, split_);
         tail = direct_.Rows(x, split_, in_.pixels->num_rows());
@@ -241,6 +237,7 @@ struct DroCostFunctor {
   ObjectiveInputs in_;
   DirectScore<Loss> direct_;
   int split_ = in_.pixels != nullptr ? DirectSplitRow(*in_.pixels) : 0;
+  std::unique_ptr<WorkerThread> worker_;
 };
 
 template <class Loss>

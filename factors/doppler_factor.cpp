@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "factors/simd_support.hpp"
+
 namespace threedro::factors {
 
 DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFactorConfig& config)
@@ -18,7 +20,7 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
   }
   const int rows = static_cast<int>(scan.down.rows());
   num_cols_ = static_cast<int>(scan.down.cols());
-  up_ = scan.up;
+  up_ = scan.up.data();
 
   // Pixels of the down image inside both the preprocessed window and [min_range, max_range].
   const double res = scan.resolution_m;
@@ -71,8 +73,8 @@ inline double PowMinusOne(double x, int p) {
 // The linear-interpolation row sum for a fixed power, all samples inside the row: no bound checks
 // and no branches in the loop (the common case; the general loop below handles the rest).
 template <int P>
-void LinearRowSum(const float* up, const int* bins, const double* weights, int count, int n,
-                  double f, double* value, double* d_value_d_f) {
+void LinearRowSumScalar(const float* up, const int* bins, const double* weights, int count, int n,
+                        double f, double* value, double* d_value_d_f) {
   double s = 0.0, ds = 0.0;
   for (int p = 0; p < count; ++p) {
     const float* q = up + bins[p] + n;
@@ -87,12 +89,74 @@ void LinearRowSum(const float* up, const int* bins, const double* weights, int c
   *d_value_d_f = ds;
 }
 
+#ifdef THREEDRO_HAVE_AVX2_KERNELS
+
+// The same per-pixel operations 4 lanes wide (the two samples of a pixel are adjacent floats:
+// one 64-bit gather per 4 pixels), then the two sums added in pixel order as the scalar loop
+// does: the same bits.
+template <int P>
+__attribute__((target("avx2"))) void LinearRowSumAvx2(const float* up, const int* bins,
+                                                      const double* weights, int count, int n,
+                                                      double f, double* value,
+                                                      double* d_value_d_f) {
+  constexpr int kBlock = 256;
+  alignas(32) double terms[kBlock], d_terms[kBlock];
+  const __m256d vf = _mm256_set1_pd(f), vp = _mm256_set1_pd(static_cast<double>(P));
+  const __m128i vn = _mm_set1_epi32(n);
+  double s = 0.0, ds = 0.0;
+  for (int b = 0; b < count; b += kBlock) {
+    const int len = std::min(kBlock, count - b);
+    int k = 0;
+    for (; k + 4 <= len; k += 4) {
+      const __m128i idx =
+          _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + b + k)), vn);
+      __m256d p1, p2;
+      SplitFloatPairs(GatherFloatPairs(up, idx), &p1, &p2);
+      const __m256d dm = _mm256_sub_pd(p2, p1);
+      const __m256d m = _mm256_add_pd(p1, _mm256_mul_pd(vf, dm));
+      __m256d mp1 = _mm256_set1_pd(1.0);
+      if constexpr (P == 2) mp1 = m;
+      if constexpr (P == 3) mp1 = _mm256_mul_pd(m, m);
+      if constexpr (P >= 4) mp1 = _mm256_mul_pd(_mm256_mul_pd(m, m), m);
+      const __m256d w = _mm256_loadu_pd(weights + b + k);
+      _mm256_store_pd(terms + k, _mm256_mul_pd(_mm256_mul_pd(w, mp1), m));
+      _mm256_store_pd(d_terms + k, _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(w, vp), mp1), dm));
+    }
+    for (; k < len; ++k) {
+      const float* q = up + bins[b + k] + n;
+      const double p1 = q[0], p2 = q[1];
+      const double dm = p2 - p1;
+      const double m = p1 + f * dm;
+      const double mp1 = PowMinusOne(m, P);
+      terms[k] = weights[b + k] * mp1 * m;
+      d_terms[k] = weights[b + k] * P * mp1 * dm;
+    }
+    for (k = 0; k < len; ++k) {
+      s += terms[k];
+      ds += d_terms[k];
+    }
+  }
+  *value = s;
+  *d_value_d_f = ds;
+}
+#endif
+
+template <int P>
+void LinearRowSum(const float* up, const int* bins, const double* weights, int count, int n,
+                  double f, double* value, double* d_value_d_f) {
+#ifdef THREEDRO_HAVE_AVX2_KERNELS
+  if (UseAvx2Kernels())
+    return LinearRowSumAvx2<P>(up, bins, weights, count, n, f, value, d_value_d_f);
+#endif
+  LinearRowSumScalar<P>(up, bins, weights, count, n, f, value, d_value_d_f);
+}
+
 }  // namespace
 
 void DopplerFactor::RowSum(const Row& row, int n, double f, double* value,
                            double* d_value_d_f) const {
   const int power = config_.power;
-  const float* up = up_.row(row.image_row).data();
+  const float* up = up_ + static_cast<size_t>(row.image_row) * num_cols_;
   const int cols = num_cols_;
   const int count = row.pixel_end - row.pixel_begin;
   if (config_.interpolation == RangeInterpolation::kLinear && count > 0 &&

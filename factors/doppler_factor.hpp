@@ -48,6 +48,8 @@ struct DopplerFactorConfig {
 class DopplerFactor {
  public:
   // Throws std::invalid_argument when the scan has no Doppler images or power is out of range.
+  // The factor reads scan.up in place (copying its 11 MB per scan cost more than the set-up's
+  // other work): scan.up must outlive the factor and stay unchanged while it is evaluated.
   explicit DopplerFactor(const core::PreprocessedScan& scan,
                          const DopplerFactorConfig& config = {});
 
@@ -76,7 +78,7 @@ class DopplerFactor {
   std::vector<Row> rows_;
   std::vector<int> bins_;        // bin of each used down-image pixel
   std::vector<double> weights_;  // psi^power of each pixel
-  core::MatrixXfRow up_;         // copy of the up image
+  const float* up_ = nullptr;    // the scan's up image (row-major, num_cols_ per row), a view
 };
 
 template <typename T>

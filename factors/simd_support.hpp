@@ -1,0 +1,54 @@
+// AVX2 support of the pixel kernels (direct_row_kernels, doppler_factor): the run-time switch, and
+// the gather of float pairs (a bilinear or linear lookup reads two adjacent floats, so one 64-bit
+// gather lane fetches both). No FMA is enabled, so both builds do the same IEEE operations.
+#pragma once
+
+#include <atomic>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define THREEDRO_HAVE_AVX2_KERNELS 1
+#define THREEDRO_TARGET_AVX2 __attribute__((target("avx2")))
+#include <immintrin.h>
+
+namespace threedro::factors {
+
+// Four 64-bit loads (each two adjacent floats) at float offsets idx of base. The masked form with
+// an explicit zero source: GCC 12's plain _mm256_i32gather_pd reads an undefined register.
+__attribute__((target("avx2"))) inline __m256d GatherFloatPairs(const float* base, __m128i idx) {
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), reinterpret_cast<const double*>(base), idx,
+                                  all, 4);
+}
+
+// Splits four gathered pairs (a0 b0 a1 b1 a2 b2 a3 b3) into a = (a0..a3) and b = (b0..b3), as
+// doubles (exact).
+__attribute__((target("avx2"))) inline void SplitFloatPairs(__m256d pairs, __m256d* a, __m256d* b) {
+  const __m256 s =
+      _mm256_permutevar8x32_ps(_mm256_castpd_ps(pairs), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
+  *a = _mm256_cvtps_pd(_mm256_castps256_ps128(s));
+  *b = _mm256_cvtps_pd(_mm256_extractf128_ps(s, 1));
+}
+
+}  // namespace threedro::factors
+#else
+#define THREEDRO_TARGET_AVX2
+#endif
+
+namespace threedro::factors {
+
+// Whether the pixel kernels take their AVX2 builds: the CPU has AVX2, unless a test switched them
+// off (both builds must give the same bits).
+inline std::atomic<bool>& Avx2KernelsFlag() {
+  static std::atomic<bool> flag([] {
+#ifdef THREEDRO_HAVE_AVX2_KERNELS
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+#else
+    return false;
+#endif
+  }());
+  return flag;
+}
+inline bool UseAvx2Kernels() { return Avx2KernelsFlag().load(std::memory_order_relaxed); }
+
+}  // namespace threedro::factors
