@@ -225,6 +225,15 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     thread_dirty_.resize(threads);
   }
 
+  // The runs of non-zero bins of every row (bins_used of them).
+  std::vector<BinRun> bin_runs;
+  std::vector<int> run_begin(M + 1, 0);
+  for (int i = 0; i < M; ++i) {
+    run_begin[i] = static_cast<int>(bin_runs.size());
+    AppendPositiveRuns(img + static_cast<size_t>(i) * B, bins_used, &bin_runs);
+  }
+  run_begin[M] = static_cast<int>(bin_runs.size());
+
   // Turning in the sense of the radar's rotation, the end of a scan sweeps past its start: the
   // first gaps and the last ones then cover the same wedge, and the cell keeps the end's (newer)
   // observation. theta: unwrapped world direction of each ray.
@@ -249,6 +258,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     std::vector<unsigned char>& marks = thread_marks_[t];
     std::vector<int>& my_dirty = thread_dirty_[t];
     std::vector<std::pair<double, double>> runs;  // range intervals along ray k
+    std::vector<std::pair<double, double>> row_iv_a, row_iv_b;
     GapRunArgs args;
     args.grid = raw_.ptr<float>(0);
     args.cols = static_cast<int>(raw_.step1());
@@ -290,21 +300,35 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
           runs.emplace_back(lo, hi);
         }
       };
-      // The two rows' intervals, merged in order of their start.
-      int ja = 0, jb = 0;
+      // The two rows' intervals (one per non-zero bin, those of a run of bins overlap, so each
+      // run is one interval), merged in order of their start.
       const double sa = off - ra.shift, sb = off - rb.shift - margin;
-      for (;;) {
-        while (ja < bins_used && row_a[ja] <= 0.0f) ++ja;
-        while (jb < bins_used && row_b[jb] <= 0.0f) ++jb;
-        if (ja >= bins_used && jb >= bins_used) break;
-        const double la = ja < bins_used ? (ja - 1) * bin_m + sa : 1e300;
-        const double lb = jb < bins_used ? (jb - 1) * bin_m + sb : 1e300;
+      const double t_low = config_.min_range_m - spread_m - 1.0,
+                   t_high = r_max + spread_m + 1.0 + margin;
+      auto intervals = [&](int row, bool is_b, std::vector<std::pair<double, double>>* out) {
+        const double s = is_b ? sb : sa;
+        auto lo_of = [&](int j) { return (j - 1) * bin_m + s; };
+        auto hi_of = [&](int j) {
+          return is_b ? (j + 1) * bin_m + s + 2.0 * margin : (j + 1) * bin_m + s;
+        };
+        out->clear();
+        for (int q = run_begin[row]; q < run_begin[row + 1]; ++q) {
+          // The bins that add() would keep (their bounds grow with the bin: a contiguous range).
+          int j0 = bin_runs[q].first, j1 = bin_runs[q].last;
+          while (j0 <= j1 && hi_of(j0) <= t_low) ++j0;
+          while (j1 >= j0 && lo_of(j1) >= t_high) --j1;
+          if (j0 <= j1) out->emplace_back(lo_of(j0), hi_of(j1));
+        }
+      };
+      intervals(k, false, &row_iv_a);
+      intervals(k + 1 == M ? 0 : k + 1, true, &row_iv_b);
+      for (size_t p = 0, q = 0; p < row_iv_a.size() || q < row_iv_b.size();) {
+        const double la = p < row_iv_a.size() ? row_iv_a[p].first : 1e300;
+        const double lb = q < row_iv_b.size() ? row_iv_b[q].first : 1e300;
         if (la <= lb) {
-          add(la, (ja + 1) * bin_m + sa);
-          ++ja;
+          add(la, row_iv_a[p++].second);
         } else {
-          add(lb, (jb + 1) * bin_m + sb + 2.0 * margin);
-          ++jb;
+          add(lb, row_iv_b[q++].second);
         }
       }
       args.a = ra;

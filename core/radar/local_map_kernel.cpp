@@ -162,18 +162,44 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
           }
         }
       }
-      const int first = c + __builtin_ctz(bits), last = c + 31 - __builtin_clz(bits);
-      for (int key = key_row + first / kMapBlockCells; key <= key_row + last / kMapBlockCells;
-           ++key) {
-        if (!g.marks[key]) {
-          g.marks[key] = 1;
-          g.dirty->push_back(key);
-        }
+      // The written cells' blocks: one, or two when the group straddles a block boundary.
+      const unsigned first = static_cast<unsigned>(c) + __builtin_ctz(bits);
+      const unsigned last = static_cast<unsigned>(c) + 31u - __builtin_clz(bits);
+      const int key0 = key_row + static_cast<int>(first / kMapBlockCells);
+      const int key1 = key_row + static_cast<int>(last / kMapBlockCells);
+      if (!g.marks[key0]) {
+        g.marks[key0] = 1;
+        g.dirty->push_back(key0);
+      }
+      if (key1 != key0 && !g.marks[key1]) {
+        g.marks[key1] = 1;
+        g.dirty->push_back(key1);
       }
     }
   }
   for (int l = 0; l < kLanes; ++l) raw_max = std::max(raw_max, mx4[l]);
   return raw_max;
+}
+
+THREEDRO_KERNEL_CLONES
+void AppendPositiveRuns(const float* x, int n, std::vector<BinRun>* runs) {
+  typedef int V8i __attribute__((vector_size(32)));
+  const V8f zero = {};
+  int j = 0;
+  while (j < n) {
+    // Skip eight non-positive bins at a time (the image is mostly zero).
+    for (; j + 8 <= n; j += 8) {
+      V8f v;
+      std::memcpy(&v, x + j, sizeof v);
+      const V8i le = v <= zero;
+      if (!(le[0] & le[1] & le[2] & le[3] & le[4] & le[5] & le[6] & le[7])) break;
+    }
+    while (j < n && x[j] <= 0.0f) ++j;
+    if (j >= n) break;
+    const int first = j;
+    while (j < n && !(x[j] <= 0.0f)) ++j;
+    runs->push_back({first, j - 1});
+  }
 }
 
 namespace {

@@ -53,6 +53,12 @@ struct GapRunArgs {
 // Returns max(raw_max, every written cell's new stored value).
 float SampleGapRun(const GapRunArgs& args, float raw_max);
 
+// Appends to *runs the maximal runs [first, last] of bins of x[0, n) that are not <= 0.
+struct BinRun {
+  int first = 0, last = 0;
+};
+void AppendPositiveRuns(const float* x, int n, std::vector<BinRun>* runs);
+
 // One grid row of the separable 3x3 blur, out[c] = k1 (h(up) + h(dn)) + k0 h(mid) with
 // h(row) = k1 (row[c - 1] + row[c + 1]) + k0 row[c], for c in [c0, c1) (c0 >= 1). Returns the
 // maximum of mx and the written values.
