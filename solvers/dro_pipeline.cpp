@@ -24,6 +24,27 @@ double MaxYawRate(double speed_mps) {
   return 1.0 + (0.15 - 1.0) * (speed_mps - 10.0) / 10.0;
 }
 
+// A cold start (no previous velocity) searches forward speed over this range: reversing slowly up
+// to motorway speed. Each basin of the direct and Doppler scores is only ~1-2 m/s wide.
+constexpr double kSearchMinSpeed_mps = -10.0;
+constexpr double kSearchMaxSpeed_mps = 40.0;
+constexpr double kSearchStep_mps = 0.25;
+
+// The forward speed (vy = 0) in the search range with the highest score(vx); 0 when no speed
+// scores above 0 (an empty map or no overlap scores 0).
+template <class Score>
+double BestForwardSpeed(const Score& score) {
+  double best_vx = 0.0, best_score = 0.0;
+  for (double vx = kSearchMinSpeed_mps; vx <= kSearchMaxSpeed_mps; vx += kSearchStep_mps) {
+    const double sc = score(vx);
+    if (sc > best_score) {
+      best_score = sc;
+      best_vx = vx;
+    }
+  }
+  return best_vx;
+}
+
 core::LocalMapConfig MapConfig(const DroConfig& c) {
   core::LocalMapConfig m = c.local_map;
   m.min_range_m = c.direct.min_range_m;
@@ -157,6 +178,10 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
     dc.factor.vy_bias_mps = config_.vy_bias_prior_mps;
     dc.v_init_mps = x0.head<2>();
     dc.zero_init_below_mps = config_.zero_init_below_mps;
+    if (!prev_ && x0.head<2>().isZero()) {  // cold start: the run may begin while moving
+      dc.coarse_search_max_mps = kSearchMaxSpeed_mps;
+      dc.coarse_search_step_mps = kSearchStep_mps;
+    }
     DopplerVelocityReport rep;
     s->x.head<2>() = EstimateDopplerVelocity(s->pre, dc, &rep);
     s->result.solve.iterations = rep.iterations;
@@ -171,6 +196,14 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
     s->result.solve = SolveReport{};
     s->result.solve.termination = "skipped: empty local map";
   } else {
+    if (!prev_ && map_.empty() && x0.head<2>().isZero()) {
+      // Cold start on the Doppler term alone: from rest, a run that begins at speed stays at
+      // v = 0 (the chirps' offset is outside the score's basin; 9.7 m/s on the simulated urban
+      // start). Seed from the best forward speed instead; at rest that is 0.
+      x0.x() =
+          BestForwardSpeed([&](double vx) { return s->doppler->Score(Eigen::Vector2d(vx, 0.0)); });
+      s->x = x0;
+    }
     factors::ObjectiveInputs in;
     in.pixels = map_.empty() ? nullptr : s->pixels.get();
     in.map = map_.RegistrationView();
@@ -191,8 +224,7 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
       const double dt =
           core::UsToS(s->pre.azimuth_times_us.back() - s->pre.azimuth_times_us.front());
       const double speed = s->x.head<2>().norm();
-      bool bad = have_prev_speed_ &&
-                 std::abs(speed - prev_speed_mps_) > config_.max_acceleration_mps2 * dt;
+      bool bad = speed_guard_.Implausible(speed, dt);
       if (three && std::abs(s->x(2)) > MaxYawRate(speed)) bad = true;
       if (bad) {
         s->result.degraded = true;
@@ -308,17 +340,12 @@ Eigen::Vector3d DroPipeline::CoarseSeed(const Scan& s) const {
   in.threads = config_.solver.threads;
   in.num_parameters = s.pixels->constant_yaw_rate ? 3 : 2;
   const auto f = factors::MakeObjective(config_.loss, in);
-  Eigen::Vector3d best = Eigen::Vector3d::Zero();
-  double best_cost = 0.0;
-  for (double vx = -10.0; vx <= 40.0; vx += 0.25) {
-    const double x[3] = {vx, 0.0, 0.0};
-    double cost = 0.0;
-    if (f->Evaluate(x, &cost, nullptr) && cost < best_cost) {
-      best_cost = cost;
-      best = Eigen::Vector3d(vx, 0.0, 0.0);
-    }
-  }
-  return best;
+  return Eigen::Vector3d(BestForwardSpeed([&](double vx) {
+                           const double x[3] = {vx, 0.0, 0.0};
+                           double cost = 0.0;
+                           return f->Evaluate(x, &cost, nullptr) ? -cost : 0.0;
+                         }),
+                         0.0, 0.0);
 }
 
 void DroPipeline::Bootstrap(Scan* s) {
@@ -385,10 +412,7 @@ void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::Im
   }
   UpdateMap(*s);
   UpdateGyroBias(*s);
-  if (!(s->result.degraded)) {
-    prev_speed_mps_ = s->x.head<2>().norm();
-    have_prev_speed_ = true;
-  }
+  speed_guard_.Accept(s->x.head<2>().norm());
   ++count_;
   if (count_ == 1) {
     pending_first_ = std::make_unique<Scan>();

@@ -28,6 +28,7 @@
 #include "core/radar/preprocess.hpp"
 #include "core/types.hpp"
 #include "solvers/dro_config.hpp"
+#include "solvers/speed_guard.hpp"
 #include "solvers/velocity_solver.hpp"
 
 namespace threedro::solvers {
@@ -130,8 +131,7 @@ class DroPipeline {
   bool gyro_bias_initialised_ = false;
   int stationary_run_ = 0;     // consecutive stationary scans up to the previous one
   GyroBiasSamples held_bias_;  // the previous stationary scan's, committed once the next is too
-  double prev_speed_mps_ = 0.0;
-  bool have_prev_speed_ = false;
+  SpeedGuard speed_guard_{config_.max_acceleration_mps2};
 };
 
 }  // namespace threedro::solvers

@@ -108,5 +108,35 @@ TEST(SimulatedDro, StraightTunnelNeedsDoppler) {
   EXPECT_GT(g.v_rmse_mps, 3.0);  // degenerate: the scene, not the estimator, decides this
 }
 
+// A run that begins at speed (t = 800 s: 12.0 -> 13.3 m/s) in `freeway`. From rest, the Doppler
+// chirps' offset at 12 m/s is outside the score's basin, so dro-gd used to read v = 0 for the
+// first 100 scans (and then flag every later scan as degraded against that stale speed). The
+// cold start searches forward speed on the Doppler term; every scan, the first included, must be
+// close.
+TEST(SimulatedDro, MovingStartWithDoppler) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  const core::Sequence seq = SimulateReal(tmp, traj.string(), "freeway", 800.0, 6.0);
+  ASSERT_GT(seq.num_scans(), 20u);
+  solvers::DroConfig c;
+  c.mode = solvers::DroMode::kDroGD;
+  solvers::DroPipeline dro(c, seq.T_radar_imu().topLeftCorner<3, 3>(), true);
+  std::vector<solvers::ScanResult> res;
+  dro.SetCallback([&](const solvers::ScanResult& r) { res.push_back(r); });
+  solvers::RunSequence(seq, &dro, {});
+  ASSERT_EQ(res.size(), seq.num_scans());
+  int degraded = 0;
+  for (const auto& r : res) {
+    const auto gt = seq.GroundTruthAt(r.stamp_us);
+    ASSERT_TRUE(gt.has_value());
+    const Eigen::Vector2d v_gt = gt->v_sensor_mps().head<2>();
+    ASSERT_GT(v_gt.norm(), 10.0);  // the scene really starts at speed
+    EXPECT_LT((r.v_mps - v_gt).norm(), 0.6) << "scan " << r.index;
+    degraded += r.degraded ? 1 : 0;
+  }
+  EXPECT_LE(degraded, 1);
+}
+
 }  // namespace
 }  // namespace threedro
