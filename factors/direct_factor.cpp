@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "factors/losses.hpp"
+#include "factors/simd_support.hpp"
 
 namespace threedro::factors {
 
@@ -48,7 +49,8 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
     px.row_begin[i] = px.num_pixels();
     const float* row = scan.image.data() + static_cast<size_t>(i) * N;
     for (int j = j0; j <= j1; ++j) {
-      if (row[j] > 0.0f) {
+      while (j + 8 <= j1 + 1 && NonePositive8(row + j)) j += 8;  // mostly zeros
+      if (j <= j1 && row[j] > 0.0f) {
         px.range_m.push_back(scan.BinRange_m(j));
         px.psi.push_back(row[j]);
       }

@@ -40,8 +40,10 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
     row.image_row = i;
     row.pixel_begin = static_cast<int>(bins_.size());
     const float* d = scan.down.row(i).data();
-    for (int b = std::max(b_lo, 0); b < std::min(b_hi, num_cols_); ++b) {
-      if (d[b] != 0.0f) {
+    const int end = std::min(b_hi, num_cols_);
+    for (int b = std::max(b_lo, 0); b < end; ++b) {
+      while (b + 8 <= end && AllZero8(d + b)) b += 8;  // mostly zeros
+      if (b < end && d[b] != 0.0f) {
         bins_.push_back(b);
         const double x = d[b];
         double w = x;  // x^power by multiplication (libm pow was a fifth of the setup)

@@ -52,3 +52,33 @@ inline std::atomic<bool>& Avx2KernelsFlag() {
 inline bool UseAvx2Kernels() { return Avx2KernelsFlag().load(std::memory_order_relaxed); }
 
 }  // namespace threedro::factors
+
+namespace threedro::factors {
+
+// Whether all 8 floats at p are zero / none is positive: the factors' set-up skips
+// the zeros of a preprocessed image 8 at a time (baseline SSE2; same result as the scalar tests,
+// NaN included).
+inline bool AllZero8(const float* p) {
+#ifdef THREEDRO_HAVE_AVX2_KERNELS
+  const __m128 z = _mm_setzero_ps();
+  const __m128 a = _mm_cmpneq_ps(_mm_loadu_ps(p), z), b = _mm_cmpneq_ps(_mm_loadu_ps(p + 4), z);
+  return _mm_movemask_ps(_mm_or_ps(a, b)) == 0;
+#else
+  for (int k = 0; k < 8; ++k)
+    if (p[k] != 0.0f) return false;
+  return true;
+#endif
+}
+inline bool NonePositive8(const float* p) {
+#ifdef THREEDRO_HAVE_AVX2_KERNELS
+  const __m128 z = _mm_setzero_ps();
+  const __m128 a = _mm_cmpgt_ps(_mm_loadu_ps(p), z), b = _mm_cmpgt_ps(_mm_loadu_ps(p + 4), z);
+  return _mm_movemask_ps(_mm_or_ps(a, b)) == 0;
+#else
+  for (int k = 0; k < 8; ++k)
+    if (p[k] > 0.0f) return false;
+  return true;
+#endif
+}
+
+}  // namespace threedro::factors

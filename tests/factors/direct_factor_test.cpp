@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
 #include "core/error.hpp"
 #include "factors/losses.hpp"
+#include "factors/simd_support.hpp"
 
 namespace threedro::factors {
 namespace {
@@ -23,7 +26,9 @@ struct Fixture {
   std::vector<core::YawRateSample> gyro;
   core::ScanMotion motion;
 
-  Fixture() {
+  // density: the share of non-zero bins (0.03: ~27 pixels per row; 0.7: ~600, rows longer than
+  // one pixel block of the kernels).
+  explicit Fixture(double density = 0.03) {
     const int n = 1400;
     grid.resize(static_cast<size_t>(n) * n);
     for (int r = 0; r < n; ++r)
@@ -50,7 +55,7 @@ struct Fixture {
       scan.azimuths_rad.push_back(2.0 * M_PI * i / kRows);
       scan.doppler_sign.push_back(i % 2 ? 1 : -1);
       for (int j = 0; j < kBins; ++j)
-        if (U(rng) < 0.03) scan.image(i, j) = static_cast<float>(U(rng));
+        if (U(rng) < density) scan.image(i, j) = static_cast<float>(U(rng));
     }
     scan.stamp_us = scan.azimuth_times_us.front();
     for (int k = 0; k < 80; ++k)
@@ -119,6 +124,36 @@ TEST(DirectFactor, DroCubicEqualsPlainLoopGyro) {
   EXPECT_NEAR(ours, plain, 1e-9 * std::abs(plain));
 }
 
+// Rows longer than one block of the pixel kernels (kDirectBlock), with lengths that are not a
+// multiple of the AVX2 lanes, and pixels that leave the map (which the plain loop scores 0).
+TEST(DirectFactor, DroCubicEqualsPlainLoopDenseRows) {
+  Fixture f(0.7);
+  const DirectPixels px = MakeDirectPixels(f.scan, {}, &f.motion, f.scan.stamp_us, kTwo);
+  int longest = 0;
+  for (int i = 0; i < px.num_rows(); ++i)
+    longest = std::max(longest, px.row_begin[i + 1] - px.row_begin[i]);
+  ASSERT_GT(longest, 2 * kDirectBlock);
+  for (const double* x :
+       {std::array<double, 2>{11.3, -0.6}.data(), std::array<double, 2>{-4.0, 2.5}.data()}) {
+    const double ours = DirectScore<DroCubicLoss>(&px, f.map, DroCubicLoss())(x);
+    const double plain = PlainCubic(f, x, true);
+    EXPECT_NEAR(ours, plain, 1e-9 * std::abs(plain));
+  }
+  // A cropped map view (same grid and stride): about half the pixels fall outside and score 0.
+  f.map.rows = 760;
+  f.map.cols = 700;
+  const double x[2] = {3.0, 0.2};
+  int outside = 0;
+  for (const Eigen::Vector2d& p : DirectPixelPositions(px, x)) {
+    outside += (p.x() - f.map.origin_x_m) / f.map.resolution_m >= f.map.rows - 1 ||
+               (p.y() - f.map.origin_y_m) / f.map.resolution_m >= f.map.cols - 1;
+  }
+  EXPECT_GT(outside, px.num_pixels() / 4);
+  EXPECT_LT(outside, px.num_pixels() * 3 / 4);
+  const double cropped = DirectScore<DroCubicLoss>(&px, f.map, DroCubicLoss())(x);
+  EXPECT_NEAR(cropped, PlainCubic(f, x, true), 1e-9 * std::abs(cropped));
+}
+
 TEST(DirectFactor, DroCubicEqualsPlainLoopConstantYawRate) {
   Fixture f;
   const DirectPixels px = MakeDirectPixels(f.scan, {}, nullptr, f.scan.stamp_us, kTwo);
@@ -166,6 +201,70 @@ TEST(DirectFactor, AutodiffGradientMatchesNumeric) {
         }
       }
     }
+  }
+}
+
+// The AVX2 and the baseline builds of the pixel kernels do the same operations in the same order:
+// the same bits, value and gradient, for every loss, with and without per-pixel weights.
+TEST(DirectFactor, Avx2AndBaselineKernelsGiveTheSameBits) {
+  if (!Avx2KernelsFlag().load()) GTEST_SKIP() << "no AVX2 on this CPU";
+  Fixture f(0.3);
+  for (bool gyro : {true, false}) {
+    const DirectPixels px =
+        MakeDirectPixels(f.scan, {}, gyro ? &f.motion : nullptr, f.scan.stamp_us, kTwo);
+    std::vector<double> w(px.num_pixels());
+    for (size_t j = 0; j < w.size(); ++j) w[j] = 0.25 + 0.5 * std::sin(0.1 * j) * std::sin(0.1 * j);
+    for (const std::string& name : LossNames()) {
+      for (bool weighted : {false, true}) {
+        ObjectiveInputs in;
+        in.pixels = &px;
+        in.map = f.map;
+        in.num_parameters = gyro ? 2 : 3;
+        in.weights = weighted ? &w : nullptr;
+        const auto fn = MakeObjective(name, in);
+        const double x[3] = {7.7, 0.4, 0.21};
+        double cost[2], grad[2][3], value_only[2];
+        for (int avx2 = 0; avx2 < 2; ++avx2) {
+          Avx2KernelsFlag().store(avx2 == 1);
+          ASSERT_TRUE(fn->Evaluate(x, &cost[avx2], grad[avx2]));
+          ASSERT_TRUE(fn->Evaluate(x, &value_only[avx2], nullptr));
+        }
+        Avx2KernelsFlag().store(true);
+        EXPECT_EQ(cost[0], cost[1]) << name;
+        EXPECT_EQ(value_only[0], value_only[1]) << name;
+        EXPECT_EQ(value_only[0], cost[0]) << name;
+        for (int k = 0; k < in.num_parameters; ++k) EXPECT_EQ(grad[0][k], grad[1][k]) << name;
+      }
+    }
+  }
+}
+
+// Per-pixel weights multiply each pixel's contribution (doubling them doubles the score exactly),
+// and the weighted objective's gradient matches central differences.
+TEST(DirectFactor, WeightedScoreAndGradient) {
+  Fixture f(0.3);
+  const DirectPixels px = MakeDirectPixels(f.scan, {}, &f.motion, f.scan.stamp_us, kTwo);
+  const std::vector<double> two(px.num_pixels(), 2.0);
+  const double x[2] = {6.1, -0.3};
+  const double plain = DirectScore<DroCubicLoss>(&px, f.map, DroCubicLoss())(x);
+  EXPECT_EQ(DirectScore<DroCubicLoss>(&px, f.map, DroCubicLoss(), 0.0, &two)(x), 2.0 * plain);
+  const std::vector<double> w = OutlierWeights(px, f.map, x);
+  ObjectiveInputs in;
+  in.pixels = &px;
+  in.map = f.map;
+  in.weights = &w;
+  const auto fn = MakeObjective("dro_cubic", in);
+  double cost, grad[2];
+  ASSERT_TRUE(fn->Evaluate(x, &cost, grad));
+  for (int k = 0; k < 2; ++k) {
+    const double h = 1e-8;
+    double xp[2] = {x[0], x[1]}, xm[2] = {x[0], x[1]}, cp, cm;
+    xp[k] += h;
+    xm[k] -= h;
+    fn->Evaluate(xp, &cp, nullptr);
+    fn->Evaluate(xm, &cm, nullptr);
+    const double num = (cp - cm) / (2 * h);
+    EXPECT_NEAR(grad[k], num, 1e-3 * std::max(1.0, std::abs(num))) << k;
   }
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "core/radar/preprocess.hpp"
+#include "factors/simd_support.hpp"
 #include "radar/synthetic_scan.hpp"
 
 namespace threedro::factors {
@@ -69,6 +70,30 @@ TEST(DopplerFactor, ScoreMatchesBruteForce) {
         EXPECT_NEAR(f.Score(v), expected, 1e-9 * std::max(1.0, std::abs(expected)))
             << "power " << power << " v " << v.transpose();
       }
+    }
+  }
+}
+
+// The AVX2 and the baseline row sums do the same operations in the same order: the same bits.
+TEST(DopplerFactor, Avx2AndBaselineRowSumsGiveTheSameBits) {
+  if (!Avx2KernelsFlag().load()) GTEST_SKIP() << "no AVX2 on this CPU";
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(6.0, 1.0));
+  for (int power = 1; power <= 4; ++power) {
+    DopplerFactorConfig c;
+    c.power = power;
+    const DopplerFactor f(s, c);
+    std::unique_ptr<ceres::FirstOrderFunction> fn(MakeDopplerFirstOrderFunction(&f));
+    for (const Eigen::Vector2d& v : {Eigen::Vector2d(0, 0), Eigen::Vector2d(6.03, 0.91),
+                                     Eigen::Vector2d(-3.3, 2.7), Eigen::Vector2d(25.1, -4.2)}) {
+      double cost[2], grad[2][2];
+      for (int avx2 = 0; avx2 < 2; ++avx2) {
+        Avx2KernelsFlag().store(avx2 == 1);
+        ASSERT_TRUE(fn->Evaluate(v.data(), &cost[avx2], grad[avx2]));
+      }
+      Avx2KernelsFlag().store(true);
+      EXPECT_EQ(cost[0], cost[1]) << power;
+      EXPECT_EQ(grad[0][0], grad[1][0]) << power;
+      EXPECT_EQ(grad[0][1], grad[1][1]) << power;
     }
   }
 }
