@@ -1,9 +1,11 @@
 #include "core/radar/local_map_kernel.hpp"
 
 #include <emmintrin.h>
+#include <xmmintrin.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 // Two builds of the kernel, picked at load time (GNU ifunc), as in row_filter.cpp. FMA is not
@@ -36,6 +38,12 @@ __attribute__((always_inline)) inline void Sqrt4(const V4d& v, V4d* out) {
   *out = V4d{s_lo[0], s_lo[1], s_hi[0], s_hi[1]};
 }
 
+// Bit l set when lane l of the mask is set.
+__attribute__((always_inline)) inline unsigned LaneBits(const V4l& m) {
+  const V4i m32 = __builtin_convertvector(m, V4i);
+  return static_cast<unsigned>(_mm_movemask_ps((__m128)m32));
+}
+
 // Linear interpolation of `row` at the fractional bins fb where ok (else 0), exactly as
 // row[b0] + w * (row[b0 + 1] - row[b0]) with b0 = (int)fb, w = (float)(fb - b0).
 __attribute__((always_inline)) inline void Interpolate(const float* row, const V4d& fb,
@@ -62,6 +70,7 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
   const MapRay& ra = g.a;
   const MapRay& rb = g.b;
   const double res = g.res_m;
+  const double inv_res = 1.0 / res;
   const V4d iota = {0.0, 1.0, 2.0, 3.0};
   const V4d zero = {};
   const V4d one = zero + 1.0;
@@ -89,6 +98,31 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
     if (c_first > c_last) continue;
     // Per-row terms of the per-cell expressions (each the same product the cell loop formed).
     const double uyex = ra.uy * ex, uxex = ra.ux * ex, exex = ex * ex;
+    // Columns at a range from a's origin in [lo, hi): |y - a.py| between sqrt(lo2 - ex^2) and
+    // sqrt(hi2 - ex^2), one cell of slack (the exact range test decides). exex >= hi2 leaves no
+    // cell, as exex + ey * ey >= exex.
+    {
+      const double outer2 = g.hi2 - exex;
+      if (!(outer2 > 0.0)) continue;
+      const double outer = std::sqrt(outer2);
+      const double inner2 = g.lo2 - exex;
+      const double inner = inner2 > 0.0 ? std::sqrt(inner2) : 0.0;
+      auto col_lo = [&](double y) {
+        return static_cast<int>(std::floor((y - g.origin_y_m) * inv_res)) - 1;
+      };
+      auto col_hi = [&](double y) {
+        return static_cast<int>(std::ceil((y - g.origin_y_m) * inv_res)) + 1;
+      };
+      // The two intervals of the row inside the ring, each clipped to [c_first, c_last].
+      const int l0 = std::max(c_first, col_lo(ra.py - outer));
+      const int l1 = std::min(c_last, col_hi(ra.py - inner));
+      const int u0 = std::max(c_first, col_lo(ra.py + inner));
+      const int u1 = std::min(c_last, col_hi(ra.py + outer));
+      const bool has_l = l0 <= l1, has_u = u0 <= u1;
+      if (!has_l && !has_u) continue;
+      c_first = has_l ? l0 : u0;
+      c_last = has_u ? u1 : l1;
+    }
     const double buyfx = rb.uy * fx, fxfx = fx * fx, dxdx = dx * dx;
     const MapRay& ea = g.end_a;
     const MapRay& eb = g.end_b;
@@ -116,7 +150,7 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
                            (e_ux_b + eb.uy * (y - eb.py) > 0.0);
         m &= ~in_end;
       }
-      if (!(m[0] | m[1] | m[2] | m[3])) continue;
+      if (LaneBits(m) == 0) continue;
       // Fraction of the way from row a to row b (angle at a's origin; tiny, so atan's series),
       // and the bin on each row at that row's own range.
       const V4d tq = cross_a / dot_a;
@@ -133,9 +167,7 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
       const V4d fb_b = (root_b + rb.shift - g.range_offset_m) * g.inv_bin_m;
       const V4l ok_a = m & (fb_a >= 0.0) & (fb_a < last_bin);
       const V4l ok_b = m & (fb_b >= 0.0) & (fb_b < last_bin);
-      if (!((ok_a[0] | ok_a[1] | ok_a[2] | ok_a[3]) | (ok_b[0] | ok_b[1] | ok_b[2] | ok_b[3]))) {
-        continue;
-      }
+      if (LaneBits(ok_a | ok_b) == 0) continue;
       V4f va, vb;
       Interpolate(g.row_a, fb_a, ok_a, &va);
       Interpolate(g.row_b, fb_b, ok_b, &vb);
@@ -143,7 +175,7 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
       const V4f frdv = fr * dv;
       const V4f sample = va + frdv;
       const V4i write = __builtin_convertvector(m, V4i) & (sample > zf);
-      const unsigned bits = (write[0] & 1u) | (write[1] & 2u) | (write[2] & 4u) | (write[3] & 8u);
+      const unsigned bits = static_cast<unsigned>(_mm_movemask_ps((__m128)write));
       if (bits == 0) continue;
       const V4f add = g.inc * sample;
       if (bits == 0xFu) {
@@ -183,23 +215,37 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
 
 THREEDRO_KERNEL_CLONES
 void AppendPositiveRuns(const float* x, int n, std::vector<BinRun>* runs) {
-  typedef int V8i __attribute__((vector_size(32)));
-  const V8f zero = {};
-  int j = 0;
-  while (j < n) {
-    // Skip eight non-positive bins at a time (the image is mostly zero).
-    for (; j + 8 <= n; j += 8) {
-      V8f v;
-      std::memcpy(&v, x + j, sizeof v);
-      const V8i le = v <= zero;
-      if (!(le[0] & le[1] & le[2] & le[3] & le[4] & le[5] & le[6] & le[7])) break;
+  // 64 bins at a time as a bit mask (bit set: not <= 0, as the scalar test), runs found with
+  // bit scans: no branch per bin.
+  const __m128 zero = _mm_setzero_ps();
+  int open = -1;  // first bin of a run still open at the end of the previous chunk
+  for (int j = 0; j < n; j += 64) {
+    const int len = std::min(64, n - j);
+    std::uint64_t pos = 0;
+    int l = 0;
+    for (; l + 4 <= len; l += 4) {
+      const __m128 v = _mm_loadu_ps(x + j + l);
+      const unsigned le = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(v, zero)));
+      pos |= static_cast<std::uint64_t>(~le & 0xFu) << l;
     }
-    while (j < n && x[j] <= 0.0f) ++j;
-    if (j >= n) break;
-    const int first = j;
-    while (j < n && !(x[j] <= 0.0f)) ++j;
-    runs->push_back({first, j - 1});
+    for (; l < len; ++l) pos |= static_cast<std::uint64_t>(!(x[j + l] <= 0.0f)) << l;
+    int b = 0;  // bits below b are done
+    while (b < len) {
+      if (open < 0) {
+        const std::uint64_t rest = b < 64 ? pos >> b : 0;
+        if (rest == 0) break;
+        b += __builtin_ctzll(rest);
+        open = j + b;
+      }
+      // The run goes on to the first clear bit at or after b.
+      const std::uint64_t clear = b < 64 ? ~pos >> b : 0;
+      if (clear == 0 || b + __builtin_ctzll(clear) >= len) break;  // continues past the chunk
+      b += __builtin_ctzll(clear);
+      runs->push_back({open, j + b - 1});
+      open = -1;
+    }
   }
+  if (open >= 0) runs->push_back({open, n - 1});
 }
 
 namespace {

@@ -7,6 +7,8 @@
 #include <random>
 #include <vector>
 
+#include "core/radar/local_map_kernel.hpp"
+
 namespace threedro::core {
 namespace {
 
@@ -181,6 +183,40 @@ TEST(LocalMap, RecentreKeepsWorldContent) {
   EXPECT_TRUE(map.Recentre(Eigen::Vector2d(12.34, -7.0)));
   EXPECT_NEAR((map.centre_m() - Eigen::Vector2d(12.3, -7.0)).norm(), 0.0, 1e-9);
   EXPECT_FLOAT_EQ(map.RawAt(p), before);  // whole-cell shift: exact
+}
+
+// The bin runs the update samples: maximal runs of bins that are not <= 0, found 64 at a time,
+// must be those of a bin-by-bin scan (runs across chunk boundaries, at both ends, -0 and
+// negative bins, lengths that are not a multiple of 4).
+TEST(LocalMap, PositiveRunsMatchABinByBinScan) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + static_cast<int>(rng() % 300);
+    std::vector<float> x(n, 0.0f);
+    const int mode = trial % 4;  // sparse, dense, all positive, all zero
+    for (int j = 0; j < n; ++j) {
+      const unsigned r = rng() % 8;
+      if (mode == 2 || (mode == 0 && r == 0) || (mode == 1 && r < 5)) x[j] = 0.5f + r;
+      if (mode != 2 && r == 7) x[j] = (j % 2) ? -1.0f : -0.0f;
+    }
+    std::vector<BinRun> runs;
+    AppendPositiveRuns(x.data(), n, &runs);
+    std::vector<BinRun> expected;
+    for (int j = 0; j < n;) {
+      if (x[j] <= 0.0f) {
+        ++j;
+        continue;
+      }
+      const int first = j;
+      while (j < n && !(x[j] <= 0.0f)) ++j;
+      expected.push_back({first, j - 1});
+    }
+    ASSERT_EQ(runs.size(), expected.size()) << "trial " << trial;
+    for (size_t k = 0; k < runs.size(); ++k) {
+      EXPECT_EQ(runs[k].first, expected[k].first) << "trial " << trial;
+      EXPECT_EQ(runs[k].last, expected[k].last) << "trial " << trial;
+    }
+  }
 }
 
 TEST(LocalMap, BilinearJetMatchesNumeric) {
