@@ -108,11 +108,16 @@ core::Pose2 DroPipeline::RelativePose(const Scan& s, core::Time_us t1_us) const 
   return core::ConstantYawRatePose(s.x.head<2>(), w, core::UsToS(t1_us - t0));
 }
 
-void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw,
-                          const std::vector<core::ImuSample>& imu) {
+void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw, core::PreprocessedScan* pre,
+                          double preprocess_s, const std::vector<core::ImuSample>& imu) {
   auto t = std::chrono::steady_clock::now();
-  core::Preprocess(raw, config_.preprocess, &s->pre);  // into the recycled buffers (Process)
-  s->result.times.preprocess_s = Seconds(t);
+  if (pre == nullptr) {
+    core::Preprocess(raw, config_.preprocess, &s->pre);  // into the recycled buffers (Process)
+    s->result.times.preprocess_s = Seconds(t);
+  } else {
+    std::swap(s->pre, *pre);  // *pre gets the recycled buffers back
+    s->result.times.preprocess_s = preprocess_s;
+  }
   if (mode_ == DroMode::kAuto) mode_ = s->pre.has_doppler ? DroMode::kDroGD : DroMode::kDroG;
   if (mode_ == DroMode::kDroG && !has_gyro_) {
     throw core::ConfigError("mode dro-g needs a gyro; use --mode dro for a radar without one");
@@ -387,16 +392,34 @@ void DroPipeline::Emit(Scan* s) {
   if (callback_) callback_(s->result);
 }
 
+namespace {
+
+// The previous scan's images for the next one: it only keeps its times, gyro and state from here
+// on, and fresh 11 MB images cost more in allocation and first touch than the preprocessing.
+void RecycleImages(core::PreprocessedScan* from, core::PreprocessedScan* to) {
+  std::swap(to->image, from->image);
+  std::swap(to->up, from->up);
+  std::swap(to->down, from->down);
+}
+
+}  // namespace
+
 void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
-  if (prev_) {
-    // Recycle the previous scan's images: it only keeps its times, gyro and state from here on,
-    // and fresh 11 MB images cost more in allocation and first touch than the preprocessing.
-    std::swap(s->pre.image, prev_->pre.image);
-    std::swap(s->pre.up, prev_->pre.up);
-    std::swap(s->pre.down, prev_->pre.down);
-  }
-  Prepare(s.get(), raw, imu);
+  if (prev_) RecycleImages(&prev_->pre, &s->pre);
+  Prepare(s.get(), raw, nullptr, 0.0, imu);
+  ProcessPrepared(std::move(s));
+}
+
+void DroPipeline::Process(const core::RadarScan& raw, core::PreprocessedScan* pre,
+                          const std::vector<core::ImuSample>& imu, double preprocess_s) {
+  auto s = std::make_unique<Scan>();
+  Prepare(s.get(), raw, pre, preprocess_s, imu);
+  if (prev_) RecycleImages(&prev_->pre, pre);
+  ProcessPrepared(std::move(s));
+}
+
+void DroPipeline::ProcessPrepared(std::unique_ptr<Scan> s) {
   const Eigen::Vector3d seed = prev_ ? prev_->x
                                      : Eigen::Vector3d(config_.initial_velocity_mps.x(),
                                                        config_.initial_velocity_mps.y(), 0.0);

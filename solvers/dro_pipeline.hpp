@@ -87,6 +87,12 @@ class DroPipeline {
   // Processes one scan. `imu`: samples from at least the previous scan's first azimuth to this
   // scan's last azimuth (ignored without a gyro). Throws DataError on bad scans.
   void Process(const core::RadarScan& scan, const std::vector<core::ImuSample>& imu);
+  // The same with the scan already preprocessed by the caller (e.g. on a worker thread while the
+  // previous scan was processed): *pre must be core::Preprocess(scan, config().preprocess). Its
+  // content is taken, and *pre receives recycled buffers to preprocess the next scan into.
+  // preprocess_s: the time to report for the preprocessing stage.
+  void Process(const core::RadarScan& scan, core::PreprocessedScan* pre,
+               const std::vector<core::ImuSample>& imu, double preprocess_s = 0.0);
   // Emits what is still pending (a single-scan run).
   void Finish();
 
@@ -100,7 +106,10 @@ class DroPipeline {
   bool UsesGyro() const { return mode_ == DroMode::kDroG || mode_ == DroMode::kDroGD; }
   bool UsesDirect() const { return mode_ != DroMode::kDroD; }
   bool UsesDoppler() const { return mode_ == DroMode::kDroD || mode_ == DroMode::kDroGD; }
-  void Prepare(Scan* s, const core::RadarScan& raw, const std::vector<core::ImuSample>& imu);
+  // pre == nullptr: preprocess raw into s->pre here; else take *pre (see Process).
+  void Prepare(Scan* s, const core::RadarScan& raw, core::PreprocessedScan* pre,
+               double preprocess_s, const std::vector<core::ImuSample>& imu);
+  void ProcessPrepared(std::unique_ptr<Scan> s);
   void Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guards);
   void UpdateMap(const Scan& s);
   core::Pose2 RelativePose(const Scan& s, core::Time_us t1_us) const;  // from s's origin

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 #include <optional>
 
 #include "core/error.hpp"
+#include "core/radar/preprocess.hpp"
 
 namespace threedro::solvers {
 
@@ -23,41 +25,76 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
   SequenceRunStats stats;
   const size_t n = SelectedScans(seq, options);
   const auto t0 = Clock::now();
-  // One scan of look-ahead: the IMU window of a scan followed by unreadable ones reaches the next
-  // readable scan.
-  ScanStream stream(seq, n, options.faults, options.prefetch);
+  ScanStream stream(seq, n, options.faults);
   size_t reported = 0;
-  auto next = [&](double* decode_s) {
-    const auto t = Clock::now();
-    std::optional<StreamedScan> s = stream.Next();
-    *decode_s = seconds(t);
+  auto report_skipped = [&] {
     for (; reported < stream.skipped().size(); ++reported) {
       if (on_skip) on_skip(stream.skipped()[reported]);
     }
-    return s;
   };
-  double cur_decode_s = 0.0, next_decode_s = 0.0;
+  // Three scans in flight: cur is processed; ahead is decoded (the IMU window of a scan followed
+  // by unreadable ones reaches the next readable scan); with prefetch, a worker preprocesses
+  // ahead and decodes the scan after it meanwhile (both depend only on the scan and the config).
+  struct Fetched {
+    std::optional<StreamedScan> scan;
+    core::PreprocessedScan pre;  // with prefetch: preprocessed ahead of Process
+    double wait_s = 0.0;         // time this loop waited for the scan's decode (and preprocess)
+  };
+  const core::PreprocessConfig& pre_config = dro->config().preprocess;
+  Fetched cur, ahead, after;
+  auto t = Clock::now();
+  cur.scan = stream.Next();
+  if (options.prefetch && cur.scan) core::Preprocess(cur.scan->scan, pre_config, &cur.pre);
+  cur.wait_s = seconds(t);
+  report_skipped();
+  if (cur.scan) {
+    t = Clock::now();
+    ahead.scan = stream.Next();
+    ahead.wait_s = seconds(t);
+    report_skipped();
+  }
   core::Time_us prev_first_us = 0;
   bool first = true;
-  for (std::optional<StreamedScan> cur = next(&cur_decode_s); cur;) {
-    std::optional<StreamedScan> ahead = next(&next_decode_s);
-    const core::RadarScan& scan = cur->scan;
+  while (cur.scan) {
+    const core::RadarScan& scan = cur.scan->scan;
     std::vector<core::ImuSample> imu;
     if (options.use_imu) {
       const core::Time_us from = first ? scan.azimuth_times_us.front() : prev_first_us;
       core::Time_us to = scan.azimuth_times_us.back();
-      if (ahead && ahead->skipped_before > 0) {
-        to = std::max(to, ahead->scan.azimuth_times_us.front());
+      if (ahead.scan && ahead.scan->skipped_before > 0) {
+        to = std::max(to, ahead.scan->scan.azimuth_times_us.front());
       }
       imu = seq.ImuBetween(from, to);
     }
     first = false;
     prev_first_us = scan.azimuth_times_us.front();
-    if (before_process) before_process({cur->index, &scan, cur_decode_s});
-    dro->Process(scan, imu);
+    if (before_process) before_process({cur.scan->index, &scan, cur.wait_s});
+    if (options.prefetch) {
+      // The future's destructor waits for the worker should Process throw.
+      std::future<void> work = std::async(std::launch::async, [&] {
+        if (!ahead.scan) return;
+        core::Preprocess(ahead.scan->scan, pre_config, &ahead.pre);
+        after.scan = stream.Next();
+      });
+      dro->Process(scan, &cur.pre, imu);
+      t = Clock::now();
+      work.get();
+      ahead.wait_s = seconds(t);  // on the critical path before ahead is processed
+    } else {
+      dro->Process(scan, imu);
+      if (ahead.scan) {
+        t = Clock::now();
+        after.scan = stream.Next();
+        after.wait_s = seconds(t);
+      }
+    }
+    report_skipped();
     ++stats.num_processed;
+    std::swap(after.pre, cur.pre);  // the recycled buffers go to the scan preprocessed next
     cur = std::move(ahead);
-    cur_decode_s = next_decode_s;
+    ahead = std::move(after);
+    after.scan.reset();
+    after.wait_s = 0.0;
   }
   if (first && !stream.skipped().empty()) {  // every scan was skipped
     throw core::DataError(seq.dir(), 0, "no readable radar scan");

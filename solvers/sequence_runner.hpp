@@ -1,5 +1,5 @@
 // The scan loop every command shares: decode each scan under the corrupt-scan policy (optionally
-// one scan ahead on a worker thread), cut its IMU window and feed the DRO pipeline.
+// one scan ahead, and preprocess it, on a worker thread), cut its IMU window and feed the DRO pipeline.
 //
 // IMU window of a scan: from the previous processed scan's first azimuth (its own first azimuth
 // for the first scan) to its last azimuth, or, when unreadable scans follow, to the next readable
@@ -18,14 +18,16 @@ namespace threedro::solvers {
 struct SequenceRunOptions {
   size_t max_scans = 0;  // 0: every scan
   RunFaultsConfig faults;
-  bool use_imu = true;    // pass gyro samples (the pipeline was built with a gyro)
-  bool prefetch = false;  // decode the next scan on a worker thread while this one is processed
+  bool use_imu = true;  // pass gyro samples (the pipeline was built with a gyro)
+  // Decode and preprocess the next scan on a worker thread while this one is processed (same
+  // results; FedScan::decode_s is then the time waited for both, the preprocess stage 0).
+  bool prefetch = false;
 };
 
 struct FedScan {
   size_t index = 0;  // in the sequence
   const core::RadarScan* scan = nullptr;
-  double decode_s = 0.0;  // time this loop waited for the scan's decode
+  double decode_s = 0.0;  // time this loop waited for the scan's decode (see prefetch)
 };
 
 struct SequenceRunStats {

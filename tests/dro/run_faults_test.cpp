@@ -142,6 +142,33 @@ TEST_F(RunFaultsTest, CorruptScanFailsOnRequestAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
 }
 
+// --threads 2 decodes and preprocesses the next scan on a worker (solvers::RunSequence): the
+// outputs are byte-identical to one thread, with a skipped scan in the middle too, and the fail
+// policy still stops at the same file.
+TEST_F(RunFaultsTest, TwoThreadsWriteTheSameFilesAndFailTheSameWay) {
+  const fs::path seq = Copy();
+  const auto scans = Scans(seq);
+  const fs::path bad = scans[scans.size() / 2];
+  Truncate(bad);
+  const fs::path one = tmp_.path() / "one", two = tmp_.path() / "two";
+  const ShellResult r1 = RunOn(seq, one, "--threads=1");
+  const ShellResult r2 = RunOn(seq, two, "--threads=2");
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  EXPECT_NE(r2.err.find(bad.filename().string()), std::string::npos) << r2.err;
+  for (const std::string& f : {"velocities/" + kSeq + ".csv", "odometry_se2/" + kSeq + ".txt",
+                               "odometry/" + kSeq + ".txt"}) {
+    const std::string a = ReadText(one / f), b = ReadText(two / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, b) << f;
+  }
+  const fs::path out = tmp_.path() / "fail2";
+  const ShellResult f = RunOn(seq, out, "--threads=2 --corrupt_scan=fail");
+  EXPECT_NE(f.code, 0);
+  EXPECT_NE(f.err.find(bad.string()), std::string::npos) << f.err;
+  EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
+}
+
 TEST_F(RunFaultsTest, TooManyConsecutiveCorruptScansFailTheRun) {
   const fs::path seq = Copy();
   const auto scans = Scans(seq);
