@@ -1,5 +1,6 @@
 #include "factors/direct_factor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -60,9 +61,12 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
   return px;
 }
 
-int DirectSplitRow(const DirectPixels& px) {
+int DirectSplitRow(const DirectPixels& px, int doppler_pixels) {
   const int M = px.num_rows();
-  const int target = px.num_pixels() * 2 / 5;
+  // Head h of N direct pixels: h + D / 4 = N - h (callgrind: a Doppler pixel costs about a quarter
+  // of the instructions of a direct pixel in an evaluation).
+  const double head = 0.5 * (px.num_pixels() - 0.25 * doppler_pixels);
+  const int target = static_cast<int>(std::max(0.0, head));
   int i = 0;
   while (i < M && px.row_begin[i + 1] <= target) ++i;
   return i;

@@ -154,7 +154,7 @@ class DirectScore {
     const double dx = core::ScalarPart(d.x()), dy = core::ScalarPart(d.y());
     BilinearBlock block;
     alignas(32) double l[kDirectBlock], dl[kDirectBlock];
-    double sums[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // value, s_cx, s_dx, s_cy, s_dy
+    RowSums sums;  // value, s_cx, s_dx, s_cy, s_dy
     for (int j = b; j < end; j += kDirectBlock) {
       const int n = std::min(kDirectBlock, end - j);
       const double* r = px_->range_m.data() + j;
@@ -162,16 +162,16 @@ class DirectScore {
                           &block);
       LossBlock<Loss, kJet>(loss_, px_->psi.data() + j, block.m, n, l, dl);
       if constexpr (kJet) {
-        AccumulateBlock(block, l, dl, r, n, map_.scale, sums);
+        AccumulateBlock(block, l, dl, r, n, map_.scale, &sums);
       } else {
-        AccumulateValueBlock(block, l, n, &sums[0]);
+        AccumulateValueBlock(block, l, n, &sums);
       }
     }
     if constexpr (kJet) {
-      return T(sums[0]) + sums[1] * (c.x() - cx) + sums[2] * (d.x() - dx) + sums[3] * (c.y() - cy) +
-             sums[4] * (d.y() - dy);
+      return T(sums.Total(0)) + sums.Total(1) * (c.x() - cx) + sums.Total(2) * (d.x() - dx) +
+             sums.Total(3) * (c.y() - cy) + sums.Total(4) * (d.y() - dy);
     } else {
-      return sums[0];
+      return sums.Total(0);
     }
   }
 
@@ -198,9 +198,10 @@ struct ObjectiveInputs {
   int threads = 1;
 };
 
-// The row where the direct sum is split: the worker takes the rows after it, about 60 % of the
-// pixels (this thread also evaluates the Doppler term).
-int DirectSplitRow(const DirectPixels& px);
+// The row where the direct sum is split: the worker takes the rows after it, this thread the rows
+// before it and the Doppler term (doppler_pixels of them; a Doppler pixel costs about a quarter of
+// a direct pixel), so that both finish together.
+int DirectSplitRow(const DirectPixels& px, int doppler_pixels = 0);
 
 // cost(x) = -(direct score + doppler_weight * Doppler score), for Ceres' GradientProblem.
 template <class Loss>
@@ -236,7 +237,9 @@ struct DroCostFunctor {
   }
   ObjectiveInputs in_;
   DirectScore<Loss> direct_;
-  int split_ = in_.pixels != nullptr ? DirectSplitRow(*in_.pixels) : 0;
+  int split_ = in_.pixels != nullptr
+                   ? DirectSplitRow(*in_.pixels, in_.doppler ? in_.doppler->num_pixels() : 0)
+                   : 0;
   std::unique_ptr<WorkerThread> worker_;
 };
 

@@ -37,6 +37,21 @@ void SampleScalar(const core::MapView& map, double cx, double cy, double dx, dou
   }
 }
 
+void AccumulateScalar(const BilinearBlock& b, const double* l, const double* dl,
+                      const double* range_m, int begin, int n, double scale, RowSums* sums) {
+  for (int k = begin; k < n; ++k) {
+    const int q = k & 3;
+    const double w = b.weight[k];
+    sums->lane[0][q] += w * l[k];
+    const double g = w * dl[k] * scale;
+    const double g_r = g * b.d_row[k], g_c = g * b.d_col[k];
+    sums->lane[1][q] += g_r;
+    sums->lane[2][q] += g_r * range_m[k];
+    sums->lane[3][q] += g_c;
+    sums->lane[4][q] += g_c * range_m[k];
+  }
+}
+
 #ifdef THREEDRO_HAVE_AVX2_KERNELS
 
 // Four pixels per step. The four map values of a pixel are two pairs of adjacent floats, so two
@@ -88,13 +103,14 @@ __attribute__((target("avx2"))) void SampleAvx2(const core::MapView& map, double
   SampleScalar(map, cx, cy, dx, dy, range_m, weights, k, n, out);
 }
 
-// Elementwise products (4 lanes), then the five sums in pixel order.
+// Pixel k of the block into lane k % 4 of each of the five sums.
 __attribute__((target("avx2"))) void AccumulateAvx2(const BilinearBlock& b, const double* l,
                                                     const double* dl, const double* range_m, int n,
-                                                    double scale, double sums[5]) {
-  alignas(32) double t0[kDirectBlock], t1[kDirectBlock], t2[kDirectBlock], t3[kDirectBlock],
-      t4[kDirectBlock];
+                                                    double scale, RowSums* sums) {
   const __m256d vs = _mm256_set1_pd(scale);
+  __m256d s0 = _mm256_load_pd(sums->lane[0]), s1 = _mm256_load_pd(sums->lane[1]);
+  __m256d s2 = _mm256_load_pd(sums->lane[2]), s3 = _mm256_load_pd(sums->lane[3]);
+  __m256d s4 = _mm256_load_pd(sums->lane[4]);
   int k = 0;
   for (; k + 4 <= n; k += 4) {
     const __m256d w = _mm256_load_pd(b.weight + k);
@@ -102,58 +118,21 @@ __attribute__((target("avx2"))) void AccumulateAvx2(const BilinearBlock& b, cons
     const __m256d g = _mm256_mul_pd(_mm256_mul_pd(w, _mm256_loadu_pd(dl + k)), vs);
     const __m256d g_r = _mm256_mul_pd(g, _mm256_load_pd(b.d_row + k));
     const __m256d g_c = _mm256_mul_pd(g, _mm256_load_pd(b.d_col + k));
-    _mm256_store_pd(t0 + k, _mm256_mul_pd(w, _mm256_loadu_pd(l + k)));
-    _mm256_store_pd(t1 + k, g_r);
-    _mm256_store_pd(t2 + k, _mm256_mul_pd(g_r, r));
-    _mm256_store_pd(t3 + k, g_c);
-    _mm256_store_pd(t4 + k, _mm256_mul_pd(g_c, r));
+    s0 = _mm256_add_pd(s0, _mm256_mul_pd(w, _mm256_loadu_pd(l + k)));
+    s1 = _mm256_add_pd(s1, g_r);
+    s2 = _mm256_add_pd(s2, _mm256_mul_pd(g_r, r));
+    s3 = _mm256_add_pd(s3, g_c);
+    s4 = _mm256_add_pd(s4, _mm256_mul_pd(g_c, r));
   }
-  for (; k < n; ++k) {
-    const double w = b.weight[k];
-    const double g = w * dl[k] * scale;
-    const double g_r = g * b.d_row[k], g_c = g * b.d_col[k];
-    t0[k] = w * l[k];
-    t1[k] = g_r;
-    t2[k] = g_r * range_m[k];
-    t3[k] = g_c;
-    t4[k] = g_c * range_m[k];
-  }
-  double s0 = sums[0], s1 = sums[1], s2 = sums[2], s3 = sums[3], s4 = sums[4];
-  for (k = 0; k < n; ++k) {
-    s0 += t0[k];
-    s1 += t1[k];
-    s2 += t2[k];
-    s3 += t3[k];
-    s4 += t4[k];
-  }
-  sums[0] = s0;
-  sums[1] = s1;
-  sums[2] = s2;
-  sums[3] = s3;
-  sums[4] = s4;
+  _mm256_store_pd(sums->lane[0], s0);
+  _mm256_store_pd(sums->lane[1], s1);
+  _mm256_store_pd(sums->lane[2], s2);
+  _mm256_store_pd(sums->lane[3], s3);
+  _mm256_store_pd(sums->lane[4], s4);
+  AccumulateScalar(b, l, dl, range_m, k, n, scale, sums);
 }
 
 #endif
-
-void AccumulateScalar(const BilinearBlock& b, const double* l, const double* dl,
-                      const double* range_m, int n, double scale, double sums[5]) {
-  double s0 = sums[0], s1 = sums[1], s2 = sums[2], s3 = sums[3], s4 = sums[4];
-  for (int k = 0; k < n; ++k) {
-    const double w = b.weight[k];
-    s0 += w * l[k];
-    const double g = w * dl[k] * scale;
-    const double g_r = g * b.d_row[k], g_c = g * b.d_col[k];
-    s1 += g_r;
-    s2 += g_r * range_m[k];
-    s3 += g_c;
-    s4 += g_c * range_m[k];
-  }
-  sums[0] = s0;
-  sums[1] = s1;
-  sums[2] = s2;
-  sums[3] = s3;
-  sums[4] = s4;
-}
 
 }  // namespace
 
@@ -171,19 +150,21 @@ void SampleBilinearBlock(const core::MapView& map, double cx, double cy, double 
 }
 
 void AccumulateBlock(const BilinearBlock& block, const double* loss_value, const double* loss_slope,
-                     const double* range_m, int n, double scale, double sums[5]) {
+                     const double* range_m, int n, double scale, RowSums* sums) {
 #ifdef THREEDRO_HAVE_AVX2_KERNELS
   if (UseAvx2Kernels())
     return AccumulateAvx2(block, loss_value, loss_slope, range_m, n, scale, sums);
 #endif
-  AccumulateScalar(block, loss_value, loss_slope, range_m, n, scale, sums);
+  AccumulateScalar(block, loss_value, loss_slope, range_m, 0, n, scale, sums);
 }
 
 void AccumulateValueBlock(const BilinearBlock& block, const double* loss_value, int n,
-                          double* value) {
-  double s = *value;
-  for (int k = 0; k < n; ++k) s += block.weight[k] * loss_value[k];
-  *value = s;
+                          RowSums* sums) {
+  // Plain lanes: the compiler vectorises this loop the same way on every instruction set.
+  int k = 0;
+  for (; k + 4 <= n; k += 4)
+    for (int q = 0; q < 4; ++q) sums->lane[0][q] += block.weight[k + q] * loss_value[k + q];
+  for (; k < n; ++k) sums->lane[0][k & 3] += block.weight[k] * loss_value[k];
 }
 
 }  // namespace threedro::factors

@@ -5,9 +5,9 @@
 //      (in doubles, from the float map);
 //   2. the loss on the block (templated on the loss, in direct_factor.hpp);
 //   3. AccumulateBlock: the per-pixel products of the chain rule, then the row's five sums.
-// Every pixel sees the same IEEE operations in the same order as the plain scalar loop, and the
-// sums are added pixel by pixel in row order (no FMA, no reassociation), so the result is the
-// same bits on every instruction set and equal to the former one-loop form.
+// Every pixel sees the same IEEE operations in the same order on every instruction set (no FMA,
+// no reassociation), and the sums are kept in 4 lanes in both builds, so the result is the same
+// bits with and without AVX2.
 #pragma once
 
 #include <ceres/jet.h>
@@ -32,16 +32,22 @@ struct BilinearBlock {
 void SampleBilinearBlock(const core::MapView& map, double cx, double cy, double dx, double dy,
                          const double* range_m, const double* weights, int n, BilinearBlock* out);
 
-// The row sums of the Jet path, added in pixel order:
-//   sums[0] += w l, and with g = w l' scale: sums[1] += g d_row, sums[2] += g d_row r,
-//   sums[3] += g d_col, sums[4] += g d_col r,
-// l, l' the loss's value and slope at each pixel.
-void AccumulateBlock(const BilinearBlock& block, const double* loss_value, const double* loss_slope,
-                     const double* range_m, int n, double scale, double sums[5]);
+// A row's sums, kept in 4 lanes: pixel j of the row (blocks hold a multiple of 4 pixels) adds to
+// lane j % 4, in pixel order within a lane; Total() adds the lanes in a fixed order. The AVX2 and
+// the baseline builds therefore give the same bits.
+struct RowSums {
+  alignas(32) double lane[5][4] = {};
+  double Total(int q) const { return (lane[q][0] + lane[q][1]) + (lane[q][2] + lane[q][3]); }
+};
 
-// The value-only sum: *value += w l, in pixel order.
+// The row sums of the Jet path: with l, l' the loss's value and slope at each pixel and
+// g = w l' scale: [0] w l, [1] g d_row, [2] g d_row r, [3] g d_col, [4] g d_col r.
+void AccumulateBlock(const BilinearBlock& block, const double* loss_value, const double* loss_slope,
+                     const double* range_m, int n, double scale, RowSums* sums);
+
+// The value-only sum (lanes of [0]): w l.
 void AccumulateValueBlock(const BilinearBlock& block, const double* loss_value, int n,
-                          double* value);
+                          RowSums* sums);
 
 // Pass 2: the loss's value (and slope in m, through a 1-D Jet, when kSlope) at every pixel of a
 // block; the loss stays any templated functor of factors/losses.hpp. Built twice, for AVX2 and the

@@ -73,84 +73,70 @@ inline double PowMinusOne(double x, int p) {
 }
 
 // The linear-interpolation row sum for a fixed power, all samples inside the row: no bound checks
-// and no branches in the loop (the common case; the general loop below handles the rest).
+// and no branches in the loop (the common case; the general loop below handles the rest). Pixel p
+// of the row adds to lane p % 4 of each sum, the lanes are added in a fixed order at the end: the
+// AVX2 build below does the same operations 4 pixels at a time, so both give the same bits.
 template <int P>
-void LinearRowSumScalar(const float* up, const int* bins, const double* weights, int count, int n,
-                        double f, double* value, double* d_value_d_f) {
-  double s = 0.0, ds = 0.0;
-  for (int p = 0; p < count; ++p) {
+void LinearRowSumScalar(const float* up, const int* bins, const double* weights, int begin,
+                        int count, int n, double f, double s[4], double ds[4]) {
+  for (int p = begin; p < count; ++p) {
     const float* q = up + bins[p] + n;
     const double p1 = q[0], p2 = q[1];
     const double dm = p2 - p1;
     const double m = p1 + f * dm;
     const double mp1 = PowMinusOne(m, P);
-    s += weights[p] * mp1 * m;
-    ds += weights[p] * P * mp1 * dm;
+    s[p & 3] += weights[p] * mp1 * m;
+    ds[p & 3] += weights[p] * P * mp1 * dm;
   }
-  *value = s;
-  *d_value_d_f = ds;
 }
 
 #ifdef THREEDRO_HAVE_AVX2_KERNELS
 
-// The same per-pixel operations 4 lanes wide (the two samples of a pixel are adjacent floats:
-// one 64-bit gather per 4 pixels), then the two sums added in pixel order as the scalar loop
-// does: the same bits.
+// The two samples of a pixel are adjacent floats: one 64-bit gather lane per pixel.
 template <int P>
 __attribute__((target("avx2"))) void LinearRowSumAvx2(const float* up, const int* bins,
                                                       const double* weights, int count, int n,
-                                                      double f, double* value,
-                                                      double* d_value_d_f) {
-  constexpr int kBlock = 256;
-  alignas(32) double terms[kBlock], d_terms[kBlock];
+                                                      double f, double s[4], double ds[4]) {
   const __m256d vf = _mm256_set1_pd(f), vp = _mm256_set1_pd(static_cast<double>(P));
   const __m128i vn = _mm_set1_epi32(n);
-  double s = 0.0, ds = 0.0;
-  for (int b = 0; b < count; b += kBlock) {
-    const int len = std::min(kBlock, count - b);
-    int k = 0;
-    for (; k + 4 <= len; k += 4) {
-      const __m128i idx =
-          _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + b + k)), vn);
-      __m256d p1, p2;
-      SplitFloatPairs(GatherFloatPairs(up, idx), &p1, &p2);
-      const __m256d dm = _mm256_sub_pd(p2, p1);
-      const __m256d m = _mm256_add_pd(p1, _mm256_mul_pd(vf, dm));
-      __m256d mp1 = _mm256_set1_pd(1.0);
-      if constexpr (P == 2) mp1 = m;
-      if constexpr (P == 3) mp1 = _mm256_mul_pd(m, m);
-      if constexpr (P >= 4) mp1 = _mm256_mul_pd(_mm256_mul_pd(m, m), m);
-      const __m256d w = _mm256_loadu_pd(weights + b + k);
-      _mm256_store_pd(terms + k, _mm256_mul_pd(_mm256_mul_pd(w, mp1), m));
-      _mm256_store_pd(d_terms + k, _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(w, vp), mp1), dm));
-    }
-    for (; k < len; ++k) {
-      const float* q = up + bins[b + k] + n;
-      const double p1 = q[0], p2 = q[1];
-      const double dm = p2 - p1;
-      const double m = p1 + f * dm;
-      const double mp1 = PowMinusOne(m, P);
-      terms[k] = weights[b + k] * mp1 * m;
-      d_terms[k] = weights[b + k] * P * mp1 * dm;
-    }
-    for (k = 0; k < len; ++k) {
-      s += terms[k];
-      ds += d_terms[k];
-    }
+  __m256d vs = _mm256_setzero_pd(), vds = _mm256_setzero_pd();
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const __m128i idx =
+        _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + k)), vn);
+    __m256d p1, p2;
+    SplitFloatPairs(GatherFloatPairs(up, idx), &p1, &p2);
+    const __m256d dm = _mm256_sub_pd(p2, p1);
+    const __m256d m = _mm256_add_pd(p1, _mm256_mul_pd(vf, dm));
+    __m256d mp1 = _mm256_set1_pd(1.0);
+    if constexpr (P == 2) mp1 = m;
+    if constexpr (P == 3) mp1 = _mm256_mul_pd(m, m);
+    if constexpr (P >= 4) mp1 = _mm256_mul_pd(_mm256_mul_pd(m, m), m);
+    const __m256d w = _mm256_loadu_pd(weights + k);
+    vs = _mm256_add_pd(vs, _mm256_mul_pd(_mm256_mul_pd(w, mp1), m));
+    vds = _mm256_add_pd(vds, _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(w, vp), mp1), dm));
   }
-  *value = s;
-  *d_value_d_f = ds;
+  _mm256_storeu_pd(s, vs);
+  _mm256_storeu_pd(ds, vds);
+  LinearRowSumScalar<P>(up, bins, weights, k, count, n, f, s, ds);
 }
 #endif
 
 template <int P>
 void LinearRowSum(const float* up, const int* bins, const double* weights, int count, int n,
                   double f, double* value, double* d_value_d_f) {
+  double s[4] = {0.0, 0.0, 0.0, 0.0}, ds[4] = {0.0, 0.0, 0.0, 0.0};
 #ifdef THREEDRO_HAVE_AVX2_KERNELS
-  if (UseAvx2Kernels())
-    return LinearRowSumAvx2<P>(up, bins, weights, count, n, f, value, d_value_d_f);
+  if (UseAvx2Kernels()) {
+    LinearRowSumAvx2<P>(up, bins, weights, count, n, f, s, ds);
+  } else {
+    LinearRowSumScalar<P>(up, bins, weights, 0, count, n, f, s, ds);
+  }
+#else
+  LinearRowSumScalar<P>(up, bins, weights, 0, count, n, f, s, ds);
 #endif
-  LinearRowSumScalar<P>(up, bins, weights, count, n, f, value, d_value_d_f);
+  *value = (s[0] + s[1]) + (s[2] + s[3]);
+  *d_value_d_f = (ds[0] + ds[1]) + (ds[2] + ds[3]);
 }
 
 }  // namespace

@@ -232,7 +232,9 @@ TEST(DirectFactor, Avx2AndBaselineKernelsGiveTheSameBits) {
         Avx2KernelsFlag().store(true);
         EXPECT_EQ(cost[0], cost[1]) << name;
         EXPECT_EQ(value_only[0], value_only[1]) << name;
-        EXPECT_EQ(value_only[0], cost[0]) << name;
+        // The value-only evaluation is the Jet one's value (to rounding: the constant-yaw-rate
+        // motion divides by the yaw rate, and a Jet divides as f * (1 / g)).
+        EXPECT_NEAR(value_only[0], cost[0], 1e-12 * std::abs(cost[0])) << name;
         for (int k = 0; k < in.num_parameters; ++k) EXPECT_EQ(grad[0][k], grad[1][k]) << name;
       }
     }
