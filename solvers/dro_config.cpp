@@ -126,6 +126,7 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
   Get(root, "solver", "method", path, &c.solver.method);
   Get(root, "solver", "max_iterations", path, &c.solver.max_iterations);
   Get(root, "solver", "function_tolerance", path, &c.solver.function_tolerance);
+  Get(root, "solver", "ascent_function_tolerance", path, &c.solver.ascent_function_tolerance);
   Get(root, "solver", "parameter_tolerance", path, &c.solver.parameter_tolerance);
   return c;
 }

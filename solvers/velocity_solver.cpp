@@ -68,7 +68,7 @@ SolveReport SolveGradientAscent(const ceres::FirstOrderFunction& f, double* x,
       best_state = state;
       best_cost = cost;
       best_grad = grad;
-      if (rel < c.function_tolerance && it > 1) {
+      if (rel < c.ascent_function_tolerance && it > 1) {
         r.iterations = it;
         r.converged = true;
         r.termination = "converged: relative score change below tolerance";

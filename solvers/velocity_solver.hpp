@@ -16,11 +16,14 @@ namespace threedro::solvers {
 struct VelocitySolverConfig {
   std::string method = "lbfgs";
   int max_iterations = 250;
-  double first_step = 0.1;            // gradient ascent: initial step length (state units)
-  double function_tolerance = 1e-6;   // relative score change
-  double parameter_tolerance = 1e-5;  // gradient ascent: stop when the step falls below this
-  double gradient_tolerance = 1e-10;  // lbfgs
-  int threads = 1;                    // of an objective evaluation (ObjectiveInputs::threads)
+  double first_step = 0.1;  // gradient ascent: initial step length (state units)
+  // lbfgs: relative cost change. 1e-5, not the reference's 1e-6: half the evaluations at the same
+  // accuracy over six simulated sequences (docs/performance.md, "Solver tolerance").
+  double function_tolerance = 1e-5;
+  double ascent_function_tolerance = 1e-6;  // gradient ascent: the reference's cost_tol
+  double parameter_tolerance = 1e-5;        // gradient ascent: stop when the step falls below this
+  double gradient_tolerance = 1e-10;        // lbfgs
+  int threads = 1;                          // of an objective evaluation (ObjectiveInputs::threads)
 };
 
 struct SolveReport {

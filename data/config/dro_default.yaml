@@ -36,5 +36,6 @@ direct:
 solver:                      # (threedro)
   method: lbfgs              # lbfgs | gradient_ascent (the reference's scheme)
   max_iterations: 250
-  function_tolerance: 1.0e-6
+  function_tolerance: 1.0e-5 # lbfgs: relative cost change (docs/performance.md, "Solver tolerance")
+  ascent_function_tolerance: 1.0e-6 # gradient_ascent: the reference's cost_tol
   parameter_tolerance: 1.0e-5

@@ -95,5 +95,21 @@ TEST(DroConfig, ShippedConfigsLoad) {
             DroMode::kDroGD);
 }
 
+// data/config/dro_default.yaml writes the built-in defaults out; the solver's tolerances are the
+// ones a speed change moved (docs/performance.md), so they must not drift apart.
+TEST(DroConfig, DefaultFileHasTheBuiltInSolverTolerances) {
+  const DroConfig file =
+      LoadDroConfig(std::string(THREEDRO_SOURCE_DIR) + "/data/config/dro_default.yaml");
+  const DroConfig built_in;
+  testing::TempDir d;
+  EXPECT_EQ(file.solver.method, built_in.solver.method);
+  EXPECT_EQ(file.solver.function_tolerance, built_in.solver.function_tolerance);
+  EXPECT_EQ(file.solver.ascent_function_tolerance, built_in.solver.ascent_function_tolerance);
+  EXPECT_EQ(file.solver.parameter_tolerance, built_in.solver.parameter_tolerance);
+  EXPECT_EQ(LoadDroConfig(Write(d, "t.yaml", "solver:\n  ascent_function_tolerance: 2.0e-7\n"))
+                .solver.ascent_function_tolerance,
+            2e-7);
+}
+
 }  // namespace
 }  // namespace threedro::solvers

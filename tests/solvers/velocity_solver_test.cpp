@@ -37,7 +37,7 @@ TEST(VelocitySolver, ReferenceGradientAscentFindsThePeak) {
   double x[2] = {8.0, 0.0};
   VelocitySolverConfig c;
   c.method = "gradient_ascent";
-  c.function_tolerance = 1e-12;
+  c.ascent_function_tolerance = 1e-12;
   const SolveReport r = SolveVelocity(MakeBowl(), x, c);
   EXPECT_TRUE(r.converged) << r.termination;
   EXPECT_NEAR(x[0], 9.0, 1e-3);
