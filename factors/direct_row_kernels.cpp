@@ -65,6 +65,16 @@ __attribute__((target("avx2"))) void SampleAvx2(const core::MapView& map, double
   const __m256d rows_m1 = _mm256_set1_pd(map.rows - 1), cols_m1 = _mm256_set1_pd(map.cols - 1);
   const __m256d scale = _mm256_set1_pd(static_cast<double>(map.scale));
   const __m128i stride = _mm_set1_epi32(map.stride);
+  // The map is far larger than the caches and a row's pixels walk across it: request every
+  // pixel's two cache lines first, so that the misses overlap instead of queueing behind the
+  // gathers.
+  for (int k = 0; k < n; ++k) {
+    const double gr = cx + dx * range_m[k], gc = cy + dy * range_m[k];
+    if (!(gr >= 0.0 && gc >= 0.0 && gr < map.rows - 1 && gc < map.cols - 1)) continue;
+    const float* p = map.data + static_cast<size_t>(gr) * map.stride + static_cast<size_t>(gc);
+    _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(p + map.stride), _MM_HINT_T0);
+  }
   int k = 0;
   for (; k + 4 <= n; k += 4) {
     const __m256d r = _mm256_loadu_pd(range_m + k);
