@@ -68,12 +68,23 @@ __attribute__((target("avx2"))) void SampleAvx2(const core::MapView& map, double
   // The map is far larger than the caches and a row's pixels walk across it: request every
   // pixel's two cache lines first, so that the misses overlap instead of queueing behind the
   // gathers.
-  for (int k = 0; k < n; ++k) {
-    const double gr = cx + dx * range_m[k], gc = cy + dy * range_m[k];
-    if (!(gr >= 0.0 && gc >= 0.0 && gr < map.rows - 1 && gc < map.cols - 1)) continue;
-    const float* p = map.data + static_cast<size_t>(gr) * map.stride + static_cast<size_t>(gc);
-    _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
-    _mm_prefetch(reinterpret_cast<const char*>(p + map.stride), _MM_HINT_T0);
+  for (int k = 0; k + 4 <= n; k += 4) {
+    const __m256d r = _mm256_loadu_pd(range_m + k);
+    const __m256d gr = _mm256_add_pd(vcx, _mm256_mul_pd(vdx, r));
+    const __m256d gc = _mm256_add_pd(vcy, _mm256_mul_pd(vdy, r));
+    const __m256d inside = _mm256_and_pd(
+        _mm256_and_pd(_mm256_cmp_pd(gr, zero, _CMP_GE_OQ), _mm256_cmp_pd(gc, zero, _CMP_GE_OQ)),
+        _mm256_and_pd(_mm256_cmp_pd(gr, rows_m1, _CMP_LT_OQ),
+                      _mm256_cmp_pd(gc, cols_m1, _CMP_LT_OQ)));
+    const __m128i top =
+        _mm_add_epi32(_mm_mullo_epi32(_mm256_cvttpd_epi32(_mm256_and_pd(gr, inside)), stride),
+                      _mm256_cvttpd_epi32(_mm256_and_pd(gc, inside)));
+    alignas(16) int offset[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(offset), top);
+    for (int q = 0; q < 4; ++q) {
+      _mm_prefetch(reinterpret_cast<const char*>(map.data + offset[q]), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(map.data + offset[q] + map.stride), _MM_HINT_T0);
+    }
   }
   int k = 0;
   for (; k + 4 <= n; k += 4) {
