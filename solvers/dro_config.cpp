@@ -133,10 +133,13 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
 
 void SetThreads(int threads, DroConfig* config) {
   if (threads < 1) throw core::ConfigError("threads must be >= 1");
-  // Preprocessing stays on one thread: with the map's workers and the scan prefetch both cores are
-  // busy already, and splitting it measured slower (docs/performance.md).
-  config->local_map.threads = threads;
-  config->solver.threads = threads;
+  // The first extra thread is the look-ahead worker (run / bench: decode and preprocess the next
+  // scan; RunSequence's prefetch). On 2 cores that worker is half busy, and splitting the map
+  // update or the objective over the same cores as well measured slower (total median 19.9 vs
+  // 15.7 ms; docs/performance.md), so they split only from 3 threads on. Preprocessing itself
+  // stays on one thread.
+  config->local_map.threads = threads >= 3 ? threads - 1 : 1;
+  config->solver.threads = threads >= 3 ? 2 : 1;
 }
 
 }  // namespace threedro::solvers

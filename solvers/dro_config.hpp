@@ -51,8 +51,10 @@ struct DroConfig {
   VelocitySolverConfig solver;
 };
 
-// The worker threads the local-map update and the objective evaluations may use (1: the calling
-// thread only).
+// Spreads `threads` (>= 1; throws ConfigError otherwise) over the pipeline. The callers (run,
+// bench) give the first extra thread to the scan look-ahead (SequenceRunOptions::prefetch); the
+// local-map update and the objective evaluations split over threads only from 3 on (on 2 cores
+// that measured faster; docs/performance.md).
 void SetThreads(int threads, DroConfig* config);
 
 // Loads a YAML file over the defaults (unknown keys are ignored, bad values throw
