@@ -48,13 +48,8 @@ RunFaultsConfig RunFaultsConfigFromYaml(const YAML::Node& root, const std::strin
   return base;
 }
 
-ScanStream::ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config,
-                       bool background)
-    : seq_(seq), n_(std::min(n, seq.num_scans())), config_(config) {
-  if (background && n_ > 1) prefetcher_ = std::make_unique<core::ScanPrefetcher>(seq, true);
-}
-
-ScanStream::~ScanStream() = default;
+ScanStream::ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config)
+    : seq_(seq), n_(std::min(n, seq.num_scans())), config_(config) {}
 
 std::optional<StreamedScan> ScanStream::Next() {
   int run = 0;
@@ -63,11 +58,7 @@ std::optional<StreamedScan> ScanStream::Next() {
     try {
       StreamedScan s;
       s.index = i;
-      if (prefetcher_) {
-        prefetcher_->Load(i, &s.scan);
-      } else {
-        seq_.LoadScan(i, &s.scan);
-      }
+      seq_.LoadScan(i, &s.scan);
       s.skipped_before = run;
       return s;
     } catch (const core::DataError& e) {

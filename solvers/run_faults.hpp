@@ -6,12 +6,10 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "core/io/scan_prefetcher.hpp"
 #include "core/io/sequence.hpp"
 #include "core/types.hpp"
 
@@ -55,11 +53,8 @@ struct StreamedScan {
 // core::DataError from decoding counts as a corrupt scan; other exceptions pass through.
 class ScanStream {
  public:
-  // background: the scan after the one returned is decoded on a worker thread meanwhile
-  // (core::ScanPrefetcher; same scans and errors).
-  ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config,
-             bool background = false);
-  ~ScanStream();
+  // (solvers::RunSequence decodes ahead on its own worker when asked to.)
+  ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config);
   // The next readable scan, or nullopt at the end. Throws the scan's DataError under fail, or a
   // DataError naming the last file when more than max_consecutive_corrupt_scans are unreadable.
   std::optional<StreamedScan> Next();
@@ -70,7 +65,6 @@ class ScanStream {
   size_t n_, next_ = 0;
   RunFaultsConfig config_;
   std::vector<SkippedScan> skipped_;
-  std::unique_ptr<core::ScanPrefetcher> prefetcher_;
 };
 
 struct ImuGap {
