@@ -8,25 +8,12 @@
 #include <cstdint>
 #include <cstring>
 
-// Two builds of the kernel, picked at load time (GNU ifunc), as in row_filter.cpp. FMA is not
-// enabled and each expression keeps the scalar loop's order, so no build contracts or
-// reassociates anything.
-#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
-#define THREEDRO_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define THREEDRO_KERNEL_CLONES
-#endif
+#include "core/radar/kernel_clones.hpp"
 
 namespace threedro::core {
 namespace {
 
-// GNU vector extensions: four neighbouring cells of a grid row, element-wise IEEE operations.
-typedef double V4d __attribute__((vector_size(32)));
-typedef double V2d __attribute__((vector_size(16)));
-typedef long long V4l __attribute__((vector_size(32)));
-typedef float V4f __attribute__((vector_size(16)));
-typedef int V4i __attribute__((vector_size(16)));
-typedef float V8f __attribute__((vector_size(32)));
+using namespace kernel;  // NOLINT: the vector types
 
 constexpr int kLanes = 4;
 static_assert(kMapBlockCells == kLanes, "a lane group is one block column");

@@ -4,23 +4,12 @@
 #include <cstdint>
 #include <cstring>
 
-// Two builds of each kernel, picked at load time (GNU ifunc): AVX2 doubles the lanes of the
-// baseline SSE2 build. FMA is deliberately not enabled, and each product is its own statement,
-// so no compiler contracts a multiply-add into one rounding.
-#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
-#define THREEDRO_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define THREEDRO_KERNEL_CLONES
-#endif
+#include "core/radar/kernel_clones.hpp"
 
 namespace threedro::core {
 namespace {
 
-// GNU vector extensions: element-wise IEEE operations, split into two halves without AVX.
-typedef float V8f __attribute__((vector_size(32)));
-typedef float V4f __attribute__((vector_size(16)));
-typedef double V4d __attribute__((vector_size(32)));
-typedef std::uint32_t V8u __attribute__((vector_size(32)));
+using namespace kernel;  // NOLINT: the vector types
 
 constexpr int kLanes = 8;
 
