@@ -109,14 +109,13 @@ core::Pose2 DroPipeline::RelativePose(const Scan& s, core::Time_us t1_us) const 
 }
 
 void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw, core::PreprocessedScan* pre,
-                          double preprocess_s, const std::vector<core::ImuSample>& imu) {
+                          const std::vector<core::ImuSample>& imu) {
   auto t = std::chrono::steady_clock::now();
   if (pre == nullptr) {
     core::Preprocess(raw, config_.preprocess, &s->pre);  // into the recycled buffers (Process)
     s->result.times.preprocess_s = Seconds(t);
   } else {
     std::swap(s->pre, *pre);  // *pre gets the recycled buffers back
-    s->result.times.preprocess_s = preprocess_s;
   }
   if (mode_ == DroMode::kAuto) mode_ = s->pre.has_doppler ? DroMode::kDroGD : DroMode::kDroG;
   if (mode_ == DroMode::kDroG && !has_gyro_) {
@@ -407,14 +406,14 @@ void RecycleImages(core::PreprocessedScan* from, core::PreprocessedScan* to) {
 void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
   if (prev_) RecycleImages(&prev_->pre, &s->pre);
-  Prepare(s.get(), raw, nullptr, 0.0, imu);
+  Prepare(s.get(), raw, nullptr, imu);
   ProcessPrepared(std::move(s));
 }
 
 void DroPipeline::Process(const core::RadarScan& raw, core::PreprocessedScan* pre,
-                          const std::vector<core::ImuSample>& imu, double preprocess_s) {
+                          const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
-  Prepare(s.get(), raw, pre, preprocess_s, imu);
+  Prepare(s.get(), raw, pre, imu);
   if (prev_) RecycleImages(&prev_->pre, pre);
   ProcessPrepared(std::move(s));
 }

@@ -89,10 +89,10 @@ class DroPipeline {
   void Process(const core::RadarScan& scan, const std::vector<core::ImuSample>& imu);
   // The same with the scan already preprocessed by the caller (e.g. on a worker thread while the
   // previous scan was processed): *pre must be core::Preprocess(scan, config().preprocess). Its
-  // content is taken, and *pre receives recycled buffers to preprocess the next scan into.
-  // preprocess_s: the time to report for the preprocessing stage.
+  // content is taken, and *pre receives recycled buffers to preprocess the next scan into. The
+  // scan's preprocess time is reported as 0 (it was spent off this thread).
   void Process(const core::RadarScan& scan, core::PreprocessedScan* pre,
-               const std::vector<core::ImuSample>& imu, double preprocess_s = 0.0);
+               const std::vector<core::ImuSample>& imu);
   // Emits what is still pending (a single-scan run).
   void Finish();
 
@@ -108,7 +108,7 @@ class DroPipeline {
   bool UsesDoppler() const { return mode_ == DroMode::kDroD || mode_ == DroMode::kDroGD; }
   // pre == nullptr: preprocess raw into s->pre here; else take *pre (see Process).
   void Prepare(Scan* s, const core::RadarScan& raw, core::PreprocessedScan* pre,
-               double preprocess_s, const std::vector<core::ImuSample>& imu);
+               const std::vector<core::ImuSample>& imu);
   void ProcessPrepared(std::unique_ptr<Scan> s);
   void Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guards);
   void UpdateMap(const Scan& s);
