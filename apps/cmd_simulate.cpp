@@ -12,13 +12,15 @@
 #include "core/sim/simulator.hpp"
 
 DEFINE_string(trajectory, "", "simulate: a real Boreas applanix/radar_poses.csv to drive along");
-DEFINE_string(route, "loop",
-              "simulate: built-in route when no --trajectory: loop, hills, tour (380 s), straight, circle");
+DEFINE_string(
+    route, "loop",
+    "simulate: built-in route when no --trajectory: loop, hills, tour (380 s), straight, circle");
 DEFINE_string(scene, "suburbs", "simulate: suburbs, urban, forest, tunnel, skyway, freeway, empty");
 DEFINE_double(start_s, 0.0, "simulate: start this many seconds into the trajectory / route");
 DEFINE_double(duration_s, 0.0, "simulate: seconds to simulate (0: all)");
-DEFINE_double(max_range_m, 100.0,
-              "simulate: maximum range of the scans [m] (300 for full Boreas-RT scans)");
+DEFINE_double(
+    max_range_m, 100.0,
+    "simulate: maximum range of the scans [m] (299.7: the 6848 bins of a real Boreas-RT scan)");
 DEFINE_string(radar, "rt",
               "simulate: rt (Navtech RAS6, Boreas-RT) or boreas (CIR304-H, older Boreas)");
 DEFINE_double(

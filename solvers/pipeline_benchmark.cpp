@@ -167,6 +167,10 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   feed.faults.corrupt_scan = CorruptScanPolicy::kFail;  // a benchmark runs every scan or none
   const auto t0 = Clock::now();
   RunSequence(seq, &dro, feed, [&](const FedScan& f) {
+    if (decode_s.empty()) {
+      out.num_azimuths = f.scan->num_azimuths();
+      out.num_bins = f.scan->num_bins();
+    }
     if (decode_s.size() <= f.index) decode_s.resize(f.index + 1, 0.0);
     decode_s[f.index] = f.decode_s;
   });
@@ -258,7 +262,8 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
 std::string PipelineBenchmarkJson(const PipelineBenchmarkResult& r) {
   std::ostringstream o;
   o << "{\n  \"sequence\": " << JsonString(r.sequence) << ",\n  \"mode\": " << JsonString(r.mode)
-    << ",\n  \"num_scans\": " << r.num_scans << ",\n  \"threads\": " << r.threads
+    << ",\n  \"num_scans\": " << r.num_scans << ",\n  \"num_azimuths\": " << r.num_azimuths
+    << ",\n  \"num_bins\": " << r.num_bins << ",\n  \"threads\": " << r.threads
     << ",\n  \"wall_s\": " << JsonNumber(r.wall_s)
     << ",\n  \"scans_per_second\": " << JsonNumber(r.scans_per_second) << ",\n  \"stages\": {\n";
   for (size_t i = 0; i < r.stages.size(); ++i) {
@@ -292,8 +297,9 @@ std::string PipelineBenchmarkJson(const PipelineBenchmarkResult& r) {
 std::string PipelineBenchmarkText(const PipelineBenchmarkResult& r) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(2);
-  o << r.sequence << ": " << r.num_scans << " scans, mode " << r.mode << ", " << r.threads
-    << " thread(s), " << r.wall_s << " s wall, " << r.scans_per_second << " scans/s\n";
+  o << r.sequence << ": " << r.num_scans << " scans of " << r.num_azimuths << " x " << r.num_bins
+    << " bins, mode " << r.mode << ", " << r.threads << " thread(s), " << r.wall_s << " s wall, "
+    << r.scans_per_second << " scans/s\n";
   o << "stage          median ms    p99 ms   mean ms\n";
   for (const auto& s : r.stages) {
     o << std::left << std::setw(12) << s.name << std::right << std::setw(12) << s.median_ms

@@ -52,6 +52,8 @@ struct PipelineBenchmarkResult {
   std::string sequence;
   std::string mode;  // resolved DRO mode
   size_t num_scans = 0;
+  // Shape of the first scan. Issue 6's targets are for the Boreas-RT shape, 400 x 6848.
+  int num_azimuths = 0, num_bins = 0;
   int threads = 1;
   // decode, preprocess, setup, solve, map, integrate, total (the sum per scan).
   std::vector<StageTiming> stages;

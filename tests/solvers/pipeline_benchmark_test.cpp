@@ -48,6 +48,9 @@ TEST_F(PipelineBenchmarkTest, ReportsEveryFieldAndTheJsonParses) {
   EXPECT_EQ(r.sequence, seq.name());
   EXPECT_EQ(r.mode, "dro-gd");  // auto on a Boreas-RT (two-chirp) sequence with a gyro
   EXPECT_EQ(r.num_scans, seq.num_scans());
+  const core::RadarScan first = seq.LoadScan(0);
+  EXPECT_EQ(r.num_azimuths, first.num_azimuths());
+  EXPECT_EQ(r.num_bins, first.num_bins());
   EXPECT_GT(r.scans_per_second, 0.0);
   EXPECT_GT(r.wall_s, 0.0);
   double sum_of_means = 0.0;
@@ -86,6 +89,8 @@ TEST_F(PipelineBenchmarkTest, ReportsEveryFieldAndTheJsonParses) {
   EXPECT_EQ(j["sequence"].as<std::string>(), r.sequence);
   EXPECT_EQ(j["num_scans"].as<size_t>(), r.num_scans);
   EXPECT_EQ(j["threads"].as<int>(), 1);
+  EXPECT_EQ(j["num_azimuths"].as<int>(), r.num_azimuths);
+  EXPECT_EQ(j["num_bins"].as<int>(), r.num_bins);
   EXPECT_NEAR(j["stages"]["map"]["median_ms"].as<double>(), r.Stage("map")->median_ms,
               1e-6 * r.Stage("map")->median_ms + 1e-9);
   EXPECT_NEAR(j["stages"]["total"]["p99_ms"].as<double>(), r.Stage("total")->p99_ms,
