@@ -108,8 +108,36 @@ core::Pose2 DroPipeline::RelativePose(const Scan& s, core::Time_us t1_us) const 
   return core::ConstantYawRatePose(s.x.head<2>(), w, core::UsToS(t1_us - t0));
 }
 
+DroMode DroPipeline::ModeFor(const core::PreprocessedScan& pre) const {
+  if (config_.mode != DroMode::kAuto) return config_.mode;
+  return pre.has_doppler ? DroMode::kDroGD : DroMode::kDroG;
+}
+
+factors::DopplerFactorConfig DroPipeline::DopplerConfig() const {
+  factors::DopplerFactorConfig dc = config_.doppler;
+  dc.vy_bias_mps = config_.vy_bias_prior_mps;
+  return dc;
+}
+
+void DroPipeline::PrepareAhead(const core::RadarScan& scan, PreparedScan* out) const {
+  core::Preprocess(scan, config_.preprocess, &out->pre);
+  out->doppler.reset();
+  if (ModeFor(out->pre) == DroMode::kDroGD && out->pre.has_doppler) {
+    try {
+      out->doppler = std::make_unique<factors::DopplerFactor>(out->pre, DopplerConfig());
+    } catch (const std::exception&) {
+      // Left to Prepare, which builds it again and throws in its place in the scan order.
+    }
+  }
+}
+
+void DroPipeline::SetSharedLoop(core::SharedLoop* loop) {
+  map_.SetSharedLoop(config_.local_map.threads <= 1 ? loop : nullptr);
+}
+
 void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw, core::PreprocessedScan* pre,
-                          const std::vector<core::ImuSample>& imu) {
+                          const std::vector<core::ImuSample>& imu,
+                          std::unique_ptr<factors::DopplerFactor> doppler) {
   auto t = std::chrono::steady_clock::now();
   if (pre == nullptr) {
     core::Preprocess(raw, config_.preprocess, &s->pre);  // into the recycled buffers (Process)
@@ -159,9 +187,9 @@ void DroPipeline::Prepare(Scan* s, const core::RadarScan& raw, core::Preprocesse
     s->result.num_direct_pixels = s->pixels->num_pixels();
   }
   if (mode_ == DroMode::kDroGD) {
-    factors::DopplerFactorConfig dc = config_.doppler;
-    dc.vy_bias_mps = config_.vy_bias_prior_mps;
-    s->doppler = std::make_unique<factors::DopplerFactor>(s->pre, dc);
+    // Built ahead (PrepareAhead, from the same images and configuration) or here.
+    s->doppler = doppler ? std::move(doppler)
+                         : std::make_unique<factors::DopplerFactor>(s->pre, DopplerConfig());
     s->result.num_doppler_pixels = s->doppler->num_pixels();
   }
   s->result.times.setup_s = Seconds(t);
@@ -415,6 +443,14 @@ void DroPipeline::Process(const core::RadarScan& raw, core::PreprocessedScan* pr
   auto s = std::make_unique<Scan>();
   Prepare(s.get(), raw, pre, imu);
   if (prev_) RecycleImages(&prev_->pre, pre);
+  ProcessPrepared(std::move(s));
+}
+
+void DroPipeline::Process(const core::RadarScan& raw, PreparedScan* prepared,
+                          const std::vector<core::ImuSample>& imu) {
+  auto s = std::make_unique<Scan>();
+  Prepare(s.get(), raw, &prepared->pre, imu, std::move(prepared->doppler));
+  if (prev_) RecycleImages(&prev_->pre, &prepared->pre);
   ProcessPrepared(std::move(s));
 }
 

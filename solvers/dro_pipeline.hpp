@@ -26,7 +26,9 @@
 #include "core/radar/local_map.hpp"
 #include "core/radar/motion_model.hpp"
 #include "core/radar/preprocess.hpp"
+#include "core/shared_loop.hpp"
 #include "core/types.hpp"
+#include "factors/doppler_factor.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/speed_guard.hpp"
 #include "solvers/velocity_solver.hpp"
@@ -69,6 +71,13 @@ core::VelocityRecord VelocityRecordOf(const ScanResult& r);
 // scan's pose.
 core::StampedPose Se2PoseOf(const ScanResult& r, const core::Pose2& T_world_0);
 
+// What of a scan's set-up depends on the scan and the configuration only, so that another thread
+// can do it while the previous scan is processed (DroPipeline::PrepareAhead).
+struct PreparedScan {
+  core::PreprocessedScan pre;
+  std::unique_ptr<factors::DopplerFactor> doppler;  // mode dro-gd; it views pre.up
+};
+
 class DroPipeline {
  public:
   using Callback = std::function<void(const ScanResult&)>;
@@ -93,6 +102,17 @@ class DroPipeline {
   // scan's preprocess time is reported as 0 (it was spent off this thread).
   void Process(const core::RadarScan& scan, core::PreprocessedScan* pre,
                const std::vector<core::ImuSample>& imu);
+  // Preprocesses `scan` into out->pre (into its buffers) and builds its Doppler factor when the
+  // mode has one. Reads only the configuration: safe on another thread while Process runs.
+  void PrepareAhead(const core::RadarScan& scan, PreparedScan* out) const;
+  // The same as Process(scan, &prepared->pre, imu), using the prepared Doppler factor; *prepared
+  // receives recycled buffers (and no factor) for the next PrepareAhead.
+  void Process(const core::RadarScan& scan, PreparedScan* prepared,
+               const std::vector<core::ImuSample>& imu);
+  // With a loop set (nullptr: none), the map update runs its passes through it, so that an idle
+  // thread calling loop->HelpUntilStopped() shares them; only when the map has no threads of its
+  // own (config().local_map.threads == 1). The results are the same.
+  void SetSharedLoop(core::SharedLoop* loop);
   // Emits what is still pending (a single-scan run).
   void Finish();
 
@@ -108,7 +128,11 @@ class DroPipeline {
   bool UsesDoppler() const { return mode_ == DroMode::kDroD || mode_ == DroMode::kDroGD; }
   // pre == nullptr: preprocess raw into s->pre here; else take *pre (see Process).
   void Prepare(Scan* s, const core::RadarScan& raw, core::PreprocessedScan* pre,
-               const std::vector<core::ImuSample>& imu);
+               const std::vector<core::ImuSample>& imu,
+               std::unique_ptr<factors::DopplerFactor> doppler = nullptr);
+  // The mode a scan runs in, before mode_ is resolved (auto: by the scan's chirps).
+  DroMode ModeFor(const core::PreprocessedScan& pre) const;
+  factors::DopplerFactorConfig DopplerConfig() const;
   void ProcessPrepared(std::unique_ptr<Scan> s);
   void Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guards);
   void UpdateMap(const Scan& s);

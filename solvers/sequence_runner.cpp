@@ -37,14 +37,20 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
   // ahead and decodes the scan after it meanwhile (both depend only on the scan and the config).
   struct Fetched {
     std::optional<StreamedScan> scan;
-    core::PreprocessedScan pre;  // with prefetch: preprocessed ahead of Process
-    double wait_s = 0.0;         // time this loop waited for the scan's decode (and preprocess)
+    PreparedScan prepared;  // with prefetch: preprocessed (and its Doppler factor) ahead
+    double wait_s = 0.0;    // time this loop waited for the scan's decode (and preparation)
   };
-  const core::PreprocessConfig& pre_config = dro->config().preprocess;
   Fetched cur, ahead, after;
+  // With prefetch, the worker joins the pipeline's map update once its own work is done.
+  core::SharedLoop shared;
+  struct Detach {
+    DroPipeline* dro;
+    ~Detach() { dro->SetSharedLoop(nullptr); }
+  } detach{dro};
+  if (options.prefetch) dro->SetSharedLoop(&shared);
   auto t = Clock::now();
   cur.scan = stream.Next();
-  if (options.prefetch && cur.scan) core::Preprocess(cur.scan->scan, pre_config, &cur.pre);
+  if (options.prefetch && cur.scan) dro->PrepareAhead(cur.scan->scan, &cur.prepared);
   cur.wait_s = seconds(t);
   report_skipped();
   if (cur.scan) {
@@ -70,13 +76,23 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
     prev_first_us = scan.azimuth_times_us.front();
     if (before_process) before_process({cur.scan->index, &scan, cur.wait_s});
     if (options.prefetch) {
-      // The future's destructor waits for the worker should Process throw.
       std::future<void> work = std::async(std::launch::async, [&] {
+        struct Help {  // also when the work below throws: Stop() is always consumed
+          core::SharedLoop& loop;
+          ~Help() { loop.HelpUntilStopped(); }
+        } help{shared};
         if (!ahead.scan) return;
-        core::Preprocess(ahead.scan->scan, pre_config, &ahead.pre);
+        dro->PrepareAhead(ahead.scan->scan, &ahead.prepared);
         after.scan = stream.Next();
       });
-      dro->Process(scan, &cur.pre, imu);
+      {
+        // Destroyed before the future, whose destructor waits for the worker should Process throw.
+        struct StopHelp {
+          core::SharedLoop& loop;
+          ~StopHelp() { loop.Stop(); }
+        } stop{shared};
+        dro->Process(scan, &cur.prepared, imu);
+      }
       t = Clock::now();
       work.get();
       ahead.wait_s = seconds(t);  // on the critical path before ahead is processed
@@ -90,7 +106,7 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
     }
     report_skipped();
     ++stats.num_processed;
-    std::swap(after.pre, cur.pre);  // the recycled buffers go to the scan preprocessed next
+    std::swap(after.prepared, cur.prepared);  // recycled buffers for the scan prepared next
     cur = std::move(ahead);
     ahead = std::move(after);
     after.scan.reset();

@@ -1,5 +1,6 @@
 // The scan loop every command shares: decode each scan under the corrupt-scan policy (optionally
-// one scan ahead, and preprocess it, on a worker thread), cut its IMU window and feed the DRO pipeline.
+// ahead on a worker thread that also prepares the next scan and then helps with the map update),
+// cut its IMU window and feed the DRO pipeline.
 //
 // IMU window of a scan: from the previous processed scan's first azimuth (its own first azimuth
 // for the first scan) to its last azimuth, or, when unreadable scans follow, to the next readable
@@ -19,8 +20,9 @@ struct SequenceRunOptions {
   size_t max_scans = 0;  // 0: every scan
   RunFaultsConfig faults;
   bool use_imu = true;  // pass gyro samples (the pipeline was built with a gyro)
-  // Decode and preprocess the next scan on a worker thread while this one is processed (same
-  // results; FedScan::decode_s is then the time waited for both, the preprocess stage 0).
+  // Decode and prepare (DroPipeline::PrepareAhead) the next scans on a worker thread while this
+  // one is processed; the worker then joins this scan's map update (DroPipeline::SetSharedLoop).
+  // Same results; FedScan::decode_s is then the time waited for both, the preprocess stage 0.
   bool prefetch = false;
 };
 

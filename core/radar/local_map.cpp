@@ -220,9 +220,10 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
   const int bins_used = std::min(
       B, static_cast<int>(std::ceil((r_max + spread_m + 2.0 + max_shift_m - off) / bin_m)) + 2);
   const int threads = std::max(1, std::min(config_.threads, 8));
-  if (static_cast<int>(thread_marks_.size()) < threads) {
-    thread_marks_.resize(threads, std::vector<unsigned char>(block_dirty_.size(), 0));
-    thread_dirty_.resize(threads);
+  const int slots = shared_ != nullptr ? std::max(threads, SharedLoop::kSlots) : threads;
+  if (static_cast<int>(thread_marks_.size()) < slots) {
+    thread_marks_.resize(slots, std::vector<unsigned char>(block_dirty_.size(), 0));
+    thread_dirty_.resize(slots);
   }
 
   // The runs of non-zero bins of every row (bins_used of them).
@@ -363,7 +364,17 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     }
     *raw_max_out = raw_max;
   };
-  if (threads == 1) {
+  if (shared_ != nullptr) {
+    // Chunks of neighbouring gaps (cells of one gap are written by one thread); which thread
+    // runs a chunk does not change any cell, and the maxima are the same in any order.
+    constexpr int kGapsPerChunk = 16;
+    float maxima[SharedLoop::kSlots] = {raw_max_stored_, raw_max_stored_};
+    shared_->Run((M + kGapsPerChunk - 1) / kGapsPerChunk, [&](int chunk, int slot) {
+      const int k0 = chunk * kGapsPerChunk;
+      process_gaps(slot, k0, std::min(M, k0 + kGapsPerChunk), &maxima[slot]);
+    });
+    for (float m : maxima) raw_max_stored_ = std::max(raw_max_stored_, m);
+  } else if (threads == 1) {
     process_gaps(0, 0, M, &raw_max_stored_);
   } else {
     std::vector<float> maxima(threads, raw_max_stored_);
@@ -375,7 +386,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     for (auto& th : pool) th.join();
     for (float m : maxima) raw_max_stored_ = std::max(raw_max_stored_, m);
   }
-  for (int t = 0; t < threads; ++t) {
+  for (int t = 0; t < slots; ++t) {
     for (int key : thread_dirty_[t]) {
       thread_marks_[t][key] = 0;
       if (!block_dirty_[key]) {
@@ -453,12 +464,24 @@ void LocalMap::RefreshBlurred(const std::vector<int>& dirty) {
     }
     *mx_out = mx;
   };
-  ForBlocks(
-      spans, config_.threads,
-      [&](const std::vector<Span>& ss, size_t b, size_t e, float* mx) {
-        for (size_t k = b; k < e; ++k) blur_span(ss[k], mx);
-      },
-      &blur_max_stored_);
+  if (shared_ != nullptr) {
+    constexpr size_t kSpansPerChunk = 64;
+    float maxima[SharedLoop::kSlots] = {blur_max_stored_, blur_max_stored_};
+    shared_->Run(static_cast<int>((spans.size() + kSpansPerChunk - 1) / kSpansPerChunk),
+                 [&](int chunk, int slot) {
+                   const size_t b = chunk * kSpansPerChunk;
+                   const size_t e = std::min(spans.size(), b + kSpansPerChunk);
+                   for (size_t k = b; k < e; ++k) blur_span(spans[k], &maxima[slot]);
+                 });
+    for (float m : maxima) blur_max_stored_ = std::max(blur_max_stored_, m);
+  } else {
+    ForBlocks(
+        spans, config_.threads,
+        [&](const std::vector<Span>& ss, size_t b, size_t e, float* mx) {
+          for (size_t k = b; k < e; ++k) blur_span(ss[k], mx);
+        },
+        &blur_max_stored_);
+  }
   if (!maxima_valid_) {
     // After a shift cells left the grid: the maxima are recomputed over what is left.
     double rmax = 0.0, bmax = 0.0;
@@ -478,6 +501,8 @@ void LocalMap::FoldDecay() {
   blur_max_stored_ *= g;
   decay_ = 1.0;
 }
+
+void LocalMap::SetSharedLoop(SharedLoop* loop) { shared_ = loop; }
 
 void LocalMap::Clear() {
   raw_.setTo(0.0f);

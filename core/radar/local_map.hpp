@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/radar/motion_model.hpp"
+#include "core/shared_loop.hpp"
 #include "core/types.hpp"
 
 namespace threedro::core {
@@ -75,6 +76,11 @@ class LocalMap {
   // Forgets everything (the grid stays allocated).
   void Clear();
 
+  // With a loop set, Update runs its cell and blur passes in chunks through it (an idle thread
+  // may join them) instead of on config().threads threads of its own; the map is the same.
+  // nullptr: back to config().threads. The loop must outlive its use here.
+  void SetSharedLoop(SharedLoop* loop);
+
   MapView RegistrationView() const;
 
   // Bilinear lookups at a world point (0 outside the grid), for tests and display.
@@ -109,6 +115,7 @@ class LocalMap {
   std::vector<unsigned char> block_row_dirty_;            // rows of blocks with such a block
   std::vector<std::vector<unsigned char>> thread_marks_;  // per worker: blocks it changed
   std::vector<std::vector<int>> thread_dirty_;
+  SharedLoop* shared_ = nullptr;
   void RefreshBlurred(const std::vector<int>& dirty);
   void FoldDecay();
   int num_updates_ = 0;

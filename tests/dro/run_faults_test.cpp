@@ -142,9 +142,9 @@ TEST_F(RunFaultsTest, CorruptScanFailsOnRequestAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out / "velocities" / (kSeq + ".csv")));
 }
 
-// --threads 2 decodes and preprocesses the next scan on a worker (solvers::RunSequence): the
-// outputs are byte-identical to one thread, with a skipped scan in the middle too, and the fail
-// policy still stops at the same file.
+// --threads 2 decodes and prepares the next scan on a worker that then joins the map update
+// (solvers::RunSequence): the outputs are byte-identical to one thread, with a skipped scan in
+// the middle too, and the fail policy still stops at the same file.
 TEST_F(RunFaultsTest, TwoThreadsWriteTheSameFilesAndFailTheSameWay) {
   const fs::path seq = Copy();
   const auto scans = Scans(seq);

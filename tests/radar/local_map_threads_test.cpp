@@ -4,11 +4,59 @@
 
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <thread>
 
 #include "core/radar/local_map.hpp"
 
 namespace threedro::core {
 namespace {
+
+// Four updates of a moving, turning scan (3 m per step: recentres) into each map.
+void UpdateMaps(const std::vector<LocalMap*>& maps) {
+  constexpr int kRows = 400, kBins = 1500;
+  MatrixXfRow image = MatrixXfRow::Zero(kRows, kBins);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int k = 0; k < 3000; ++k) image(rng() % kRows, rng() % kBins) = u(rng);
+  for (int step = 0; step < 4; ++step) {
+    PlacedScan s;
+    s.image = &image;
+    s.resolution_m = 0.0438;
+    s.azimuth0_rad = 0.01 * step;
+    for (int i = 0; i < kRows; ++i) {
+      Pose2 T;
+      T.yaw_rad = 0.1 * step + 1e-4 * i;
+      T.r_m = Eigen::Vector2d(3.0 * step + 0.002 * i, -1.5 * step);
+      s.T_world_sensor.push_back(T);
+    }
+    s.range_shift_m.assign(kRows, 0.2);
+    for (LocalMap* m : maps) m->Update(s, s.T_world_sensor[kRows / 2]);
+  }
+}
+
+TEST(LocalMapThreads, SharedLoopWithAHelperGivesTheOneThreadGrid) {
+  LocalMapConfig c;
+  c.max_range_m = 60.0;
+  c.recentre_margin_m = 2.0;
+  LocalMap one(c), shared(c);
+  SharedLoop loop;
+  shared.SetSharedLoop(&loop);
+  std::thread helper([&] { loop.HelpUntilStopped(); });
+  UpdateMaps({&one, &shared});
+  loop.Stop();
+  helper.join();
+  ASSERT_EQ(one.origin_m(), shared.origin_m());
+  EXPECT_GT(cv::norm(one.raw(), cv::NORM_INF), 0.1);
+  EXPECT_EQ(cv::norm(one.raw(), shared.raw(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(one.blurred(), shared.blurred(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(one.scale(), shared.scale());
+  // Without a helper (the loop's caller runs every chunk) and after unsetting the loop: the same.
+  LocalMap alone(c);
+  alone.SetSharedLoop(&loop);
+  UpdateMaps({&alone});
+  EXPECT_EQ(cv::norm(one.raw(), alone.raw(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(one.blurred(), alone.blurred(), cv::NORM_INF), 0.0);
+}
 
 TEST(LocalMapThreads, SameGridAsOneThreadThroughUpdatesAndRecentres) {
   constexpr int kRows = 400, kBins = 1500;

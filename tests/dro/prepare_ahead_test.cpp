@@ -1,0 +1,99 @@
+// A scan prepared ahead (DroPipeline::PrepareAhead, as RunSequence's worker does) must give the
+// same estimates as one prepared in Process, and RunSequence's worker that also joins the map
+// update must not change any of them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/io/sequence.hpp"
+#include "core/sim/simulator.hpp"
+#include "solvers/dro_config.hpp"
+#include "solvers/dro_pipeline.hpp"
+#include "solvers/sequence_runner.hpp"
+#include "test_support.hpp"
+
+namespace threedro {
+namespace {
+
+class PrepareAheadTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tmp_ = new testing::TempDir();
+    core::sim::SimulatorConfig sc;
+    sc.route = "straight";
+    sc.scene = "suburbs";
+    sc.duration_s = 2.5;
+    dir_ = (tmp_->path() / "boreas-2025-01-01-00-00").string();
+    core::sim::SimulateSequence(sc, dir_);
+  }
+  static void TearDownTestSuite() { delete tmp_; }
+  static testing::TempDir* tmp_;
+  static std::string dir_;
+};
+testing::TempDir* PrepareAheadTest::tmp_ = nullptr;
+std::string PrepareAheadTest::dir_;
+
+std::vector<solvers::ScanResult> RunThrough(const core::Sequence& seq, solvers::DroMode mode,
+                                            bool prefetch) {
+  solvers::DroConfig c;
+  c.mode = mode;
+  solvers::DroPipeline dro(c, seq.T_radar_imu().topLeftCorner<3, 3>(), true);
+  std::vector<solvers::ScanResult> res;
+  dro.SetCallback([&](const solvers::ScanResult& r) { res.push_back(r); });
+  solvers::SequenceRunOptions o;
+  o.prefetch = prefetch;
+  solvers::RunSequence(seq, &dro, o);
+  return res;
+}
+
+TEST_F(PrepareAheadTest, PreparedAheadGivesTheSameEstimates) {
+  const core::Sequence seq = core::Sequence::Open(dir_);
+  ASSERT_GE(seq.num_scans(), 8u);
+  for (auto mode : {solvers::DroMode::kDroGD, solvers::DroMode::kDroG}) {
+    solvers::DroConfig c;
+    c.mode = mode;
+    c.vy_bias_prior_mps = 0.11;  // part of the Doppler factor's configuration
+    const Eigen::Matrix3d C = seq.T_radar_imu().topLeftCorner<3, 3>();
+    solvers::DroPipeline here(c, C, true), ahead(c, C, true);
+    std::vector<solvers::ScanResult> a, b;
+    here.SetCallback([&](const solvers::ScanResult& r) { a.push_back(r); });
+    ahead.SetCallback([&](const solvers::ScanResult& r) { b.push_back(r); });
+    solvers::PreparedScan prepared;
+    for (size_t i = 0; i < seq.num_scans(); ++i) {
+      const core::RadarScan scan = seq.LoadScan(i);
+      const auto imu =
+          seq.ImuBetween(scan.azimuth_times_us.front() - 300000, scan.azimuth_times_us.back());
+      here.Process(scan, imu);
+      ahead.PrepareAhead(scan, &prepared);
+      // Only dro-gd has a Doppler factor to build ahead.
+      EXPECT_EQ(prepared.doppler != nullptr, mode == solvers::DroMode::kDroGD);
+      ahead.Process(scan, &prepared, imu);
+      EXPECT_EQ(prepared.doppler, nullptr);  // taken by the scan
+    }
+    here.Finish();
+    ahead.Finish();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].v_mps, b[k].v_mps) << k;
+      EXPECT_EQ(a[k].num_doppler_pixels, b[k].num_doppler_pixels) << k;
+      EXPECT_EQ(a[k].num_direct_pixels, b[k].num_direct_pixels) << k;
+    }
+  }
+}
+
+TEST_F(PrepareAheadTest, RunSequenceWorkerChangesNoEstimate) {
+  const core::Sequence seq = core::Sequence::Open(dir_);
+  for (auto mode : {solvers::DroMode::kDroGD, solvers::DroMode::kDroG}) {
+    const auto one = RunThrough(seq, mode, false), two = RunThrough(seq, mode, true);
+    ASSERT_EQ(one.size(), seq.num_scans());
+    ASSERT_EQ(one.size(), two.size());
+    for (size_t k = 0; k < one.size(); ++k) {
+      EXPECT_EQ(one[k].v_mps, two[k].v_mps) << k;
+      EXPECT_EQ(one[k].T_world_stamp.r_m, two[k].T_world_stamp.r_m) << k;
+    }
+    EXPECT_GT(one.back().v_mps.norm(), 1.0);  // the car moves: the maps were used
+  }
+}
+
+}  // namespace
+}  // namespace threedro
