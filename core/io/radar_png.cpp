@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/io/csv_io.hpp"
+#include "core/io/png_gray8.hpp"
 
 namespace threedro::core {
 namespace {
@@ -95,31 +96,52 @@ void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& p
   if (options.encoder_size <= 0) {
     throw DataError(name, 0, "encoder_size must be positive");
   }
-  // Decoded into the same buffer scan after scan: a fresh 2.7 MB image per scan costs page
-  // faults, not just the copy.
+  // Decoded into the same buffers scan after scan: a fresh 2.7 MB image per scan costs page
+  // faults, not just the copy. The radar's own kind of PNG (8-bit grayscale) takes the fast
+  // decoder; any other kind goes to cv::imdecode as before.
+  thread_local PngGray8Image gray8;
   thread_local cv::Mat img;
+  const std::uint8_t* pixels = nullptr;
+  std::size_t stride = 0;
+  int rows = 0, cols = 0;
+  PngGray8Result fast = PngGray8Result::kNotHandled;
   try {
-    // libpng reports truncation through OpenCV, which returns an empty Mat (and may print a
-    // libpng warning); it does not throw for bad data, but guard against it anyway.
-    cv::imdecode(cv::Mat(1, static_cast<int>(png_bytes.size()), CV_8UC1,
-                         const_cast<unsigned char*>(png_bytes.data())),
-                 cv::IMREAD_UNCHANGED, &img);
-  } catch (const cv::Exception& e) {
-    img.release();
-    throw DataError(name, 0, std::string("cannot decode PNG: ") + e.what());
+    fast = DecodePngGray8(png_bytes.data(), png_bytes.size(), &gray8);
+  } catch (const PngDecodeError& e) {
+    throw DataError(name, 0, std::string("cannot decode PNG (truncated or corrupt): ") + e.what());
   }
-  if (img.empty()) throw DataError(name, 0, "cannot decode PNG (truncated or corrupt)");
-  if (img.depth() != CV_8U || img.channels() != 1) {
-    throw DataError(name, 0,
-                    "expected an 8-bit single-channel (grayscale) PNG, got " +
-                        std::to_string(img.channels()) + " channel(s) of " +
-                        std::to_string(8 * static_cast<int>(img.elemSize1())) + " bit");
+  if (fast == PngGray8Result::kDecoded) {
+    pixels = gray8.pixels.data();
+    rows = gray8.rows;
+    cols = gray8.cols;
+    stride = static_cast<std::size_t>(cols);
+  } else {
+    try {
+      // libpng reports truncation through OpenCV, which returns an empty Mat (and may print a
+      // libpng warning); it does not throw for bad data, but guard against it anyway.
+      cv::imdecode(cv::Mat(1, static_cast<int>(png_bytes.size()), CV_8UC1,
+                           const_cast<unsigned char*>(png_bytes.data())),
+                   cv::IMREAD_UNCHANGED, &img);
+    } catch (const cv::Exception& e) {
+      img.release();
+      throw DataError(name, 0, std::string("cannot decode PNG: ") + e.what());
+    }
+    if (img.empty()) throw DataError(name, 0, "cannot decode PNG (truncated or corrupt)");
+    if (img.depth() != CV_8U || img.channels() != 1) {
+      throw DataError(name, 0,
+                      "expected an 8-bit single-channel (grayscale) PNG, got " +
+                          std::to_string(img.channels()) + " channel(s) of " +
+                          std::to_string(8 * static_cast<int>(img.elemSize1())) + " bit");
+    }
+    pixels = img.ptr<std::uint8_t>(0);
+    rows = img.rows;
+    cols = img.cols;
+    stride = img.step[0];
   }
-  const int rows = img.rows;
-  const int bins = img.cols - kRadarMetaColumns;
+  const int bins = cols - kRadarMetaColumns;
   if (bins < 1) {
     throw DataError(name, 0,
-                    "image is " + std::to_string(img.cols) + " columns wide, need at least " +
+                    "image is " + std::to_string(cols) + " columns wide, need at least " +
                         std::to_string(kRadarMetaColumns + 1) +
                         " (11 metadata bytes + 1 range bin)");
   }
@@ -133,7 +155,7 @@ void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& p
   scan.power.resize(rows, bins);  // no reallocation when the size is unchanged
   const double rad_per_count = 2.0 * M_PI / options.encoder_size;
   for (int i = 0; i < rows; ++i) {
-    const std::uint8_t* row = img.ptr<std::uint8_t>(i);
+    const std::uint8_t* row = pixels + static_cast<std::size_t>(i) * stride;
     const auto k = static_cast<size_t>(i);
     scan.azimuth_times_us[k] = ReadInt64Le(row);
     scan.encoders[k] = ReadUint16Le(row + 8);
