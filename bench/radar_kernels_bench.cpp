@@ -6,8 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "core/io/png_gray8.hpp"
 #include "core/io/radar_png.hpp"
 #include "core/radar/gp_interpolation.hpp"
 #include "core/radar/preprocess.hpp"
@@ -98,20 +101,32 @@ const std::vector<unsigned char>& BenchPngBytes() {
 }
 
 // Argument: 1 decodes into the same RadarScan every time (as a sequence reader should), 0 into a
-// fresh one.
+// fresh one; 2 decodes only the pixels with the fast decoder (core/io/png_gray8.hpp) and 3 with
+// cv::imdecode (libpng + zlib, what DecodeRadarPng used before) for comparison. The image is
+// 400 x 6859 (the real Boreas-RT scan, or a simulated one of that shape).
 void BM_DecodeRadarPng(benchmark::State& state) {
   const std::vector<unsigned char>& bytes = BenchPngBytes();
   RadarScan scan;
+  threedro::core::PngGray8Image image;
+  cv::Mat img;
   for (auto _ : state) {
     if (state.range(0) == 1) {
       threedro::core::DecodeRadarPng("1733239501859565.png", bytes, {}, &scan);
       benchmark::DoNotOptimize(scan.power.data());
+    } else if (state.range(0) == 2) {
+      threedro::core::DecodePngGray8(bytes.data(), bytes.size(), &image);
+      benchmark::DoNotOptimize(image.pixels.data());
+    } else if (state.range(0) == 3) {
+      cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
+                           const_cast<unsigned char*>(bytes.data())),
+                   cv::IMREAD_UNCHANGED, &img);
+      benchmark::DoNotOptimize(img.data);
     } else {
       benchmark::DoNotOptimize(threedro::core::DecodeRadarPng("1733239501859565.png", bytes));
     }
   }
 }
-BENCHMARK(BM_DecodeRadarPng)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeRadarPng)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 void BM_PreprocessSingleChirp(benchmark::State& state) {
   RadarScan s = BenchScan();

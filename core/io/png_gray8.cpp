@@ -1,5 +1,6 @@
 #include "core/io/png_gray8.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #if defined(__SSE2__)
@@ -194,16 +195,18 @@ PngGray8Result DecodePngGray8(const std::uint8_t* data, std::size_t size, PngGra
   const std::uint64_t filtered_size = (std::uint64_t{width} + 1) * height;
   if (filtered_size > kMaxFilteredBytes) return PngGray8Result::kNotHandled;
 
-  std::vector<std::uint8_t>& compressed = image->compressed;
-  compressed.clear();
+  // The IDAT payloads go into one buffer that only ever grows (no clearing scan after scan).
+  std::vector<Chunk> idats;
   bool seen_idat = false, idat_done = false, seen_iend = false;
+  std::size_t compressed_size = 0;
   while (pos < size) {
     const Chunk c = next_chunk();
     if (std::memcmp(c.type, "IDAT", 4) == 0) {
       if (idat_done) return PngGray8Result::kNotHandled;  // split image data: libpng decides
       check_crc(c);
       seen_idat = true;
-      compressed.insert(compressed.end(), c.payload, c.payload + c.length);
+      idats.push_back(c);
+      compressed_size += c.length;
       continue;
     }
     idat_done = seen_idat;
@@ -221,10 +224,17 @@ PngGray8Result DecodePngGray8(const std::uint8_t* data, std::size_t size, PngGra
   if (!seen_idat) throw PngDecodeError("no IDAT chunk (no image data)");
   if (!seen_iend) throw PngDecodeError("truncated (no IEND chunk)");
 
+  std::vector<std::uint8_t>& compressed = image->compressed;
+  if (compressed.size() < compressed_size) compressed.resize(compressed_size);
+  std::size_t at = 0;
+  for (const Chunk& c : idats) {
+    if (c.length != 0) std::memcpy(compressed.data() + at, c.payload, c.length);
+    at += c.length;
+  }
   std::vector<std::uint8_t>& filtered = image->filtered;
   filtered.resize(static_cast<std::size_t>(filtered_size));
   try {
-    ZlibInflate(compressed.data(), compressed.size(), filtered.data(), filtered.size());
+    ZlibInflate(compressed.data(), compressed_size, filtered.data(), filtered.size());
   } catch (const InflateError& e) {
     throw PngDecodeError(std::string("image data: ") + e.what());
   }

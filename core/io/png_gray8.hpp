@@ -23,7 +23,7 @@ struct PngGray8Image {
   int rows = 0;
   int cols = 0;
   std::vector<std::uint8_t> pixels;
-  std::vector<std::uint8_t> compressed;  // the IDAT payloads, concatenated
+  std::vector<std::uint8_t> compressed;  // the IDAT payloads, concatenated (its size may be larger)
   std::vector<std::uint8_t> filtered;    // the inflated rows, each behind its filter-type byte
   std::vector<std::uint8_t> zero_row;    // the "previous row" of the first row
 };

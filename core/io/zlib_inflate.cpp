@@ -12,17 +12,28 @@ namespace {
 // ----- decoding tables ------------------------------------------------------------------------
 // One 32-bit entry per table slot:
 //   bits 0-7    length in bits of the code (or, for a double literal, of both codes)
-//   bits 8-11   literal count (1 or 2), extra-bit count (length/distance) or sub-table index bits
-//   bits 12-15  kind (below); 0 marks a slot no valid code reaches
-//   bits 16-31  literal byte(s) (first in bits 16-23), base length/distance, or sub-table offset
-constexpr std::uint32_t kLiteral = 0x8000;
-constexpr std::uint32_t kBase = 0x4000;  // a length (lit/len table) or a distance
-constexpr std::uint32_t kEnd = 0x2000;   // end of block
-constexpr std::uint32_t kLink = 0x1000;  // codes longer than the root bits: go to a sub-table
+//   bits 8-23   literal byte(s) (the first in bits 8-15), base length/distance, sub-table offset
+//   bits 24-31  kind: 1 or 2 for one or two literals (so that a literal is e < 3 << 24 and the
+//               output advances by e >> 24), else one of the flags below, with the extra-bit
+//               count (length/distance) or the sub-table index bits in bits 24-27
+constexpr std::uint32_t kLiteralLimit = 3u << 24;
+constexpr std::uint32_t kBase = 0x10u << 24;  // a length (lit/len table) or a distance
+constexpr std::uint32_t kEnd = 0x20u << 24;   // end of block
+constexpr std::uint32_t kLink = 0x40u << 24;  // codes longer than the root bits: go to a sub-table
+constexpr std::uint32_t kInvalid = 0x80u << 24;  // no valid code reaches this slot
+
+inline bool IsLiteral(std::uint32_t e) { return e < kLiteralLimit; }
+inline std::uint32_t CodeBits(std::uint32_t e) { return e & 0xff; }
+inline std::uint32_t Value(std::uint32_t e) { return (e >> 8) & 0xffff; }
+inline std::uint32_t Nibble(std::uint32_t e) { return (e >> 24) & 15; }
+inline std::uint32_t Literal(std::uint32_t symbol) { return (1u << 24) | (symbol << 8); }
+inline std::uint32_t BaseEntry(std::uint32_t base, std::uint32_t extra) {
+  return kBase | (extra << 24) | (base << 8);
+}
 
 constexpr int kMaxCodeBits = 15;
 constexpr int kLitRootBits = 11;  // 8 KiB root table: L1-resident, most codes resolve in one load
-constexpr int kDistRootBits = 10;
+constexpr int kDistRootBits = 8;  // distances are rare in our data: a small table is cheap to build
 constexpr int kCodeLenRootBits = 7;  // code-length codes are at most 7 bits: no sub-tables
 constexpr std::uint32_t kLitMask = (1u << kLitRootBits) - 1;
 constexpr std::uint32_t kDistMask = (1u << kDistRootBits) - 1;
@@ -52,23 +63,17 @@ enum class Alphabet { kLitLen, kDist, kCodeLen };
 std::uint32_t SymbolEntry(Alphabet alphabet, int sym) {
   switch (alphabet) {
     case Alphabet::kLitLen:
-      if (sym < 256) return kLiteral | (1u << 8) | (static_cast<std::uint32_t>(sym) << 16);
+      if (sym < 256) return Literal(static_cast<std::uint32_t>(sym));
       if (sym == 256) return kEnd;
-      if (sym <= 285) {
-        return kBase | (static_cast<std::uint32_t>(kLengthExtra[sym - 257]) << 8) |
-               (static_cast<std::uint32_t>(kLengthBase[sym - 257]) << 16);
-      }
-      return 0;  // 286 and 287 take part in the fixed code but are invalid
+      if (sym <= 285) return BaseEntry(kLengthBase[sym - 257], kLengthExtra[sym - 257]);
+      return kInvalid;  // 286 and 287 take part in the fixed code but are invalid
     case Alphabet::kDist:
-      if (sym < 30) {
-        return kBase | (static_cast<std::uint32_t>(kDistExtra[sym]) << 8) |
-               (static_cast<std::uint32_t>(kDistBase[sym]) << 16);
-      }
-      return 0;  // 30 and 31 likewise
+      if (sym < 30) return BaseEntry(kDistBase[sym], kDistExtra[sym]);
+      return kInvalid;  // 30 and 31 likewise
     case Alphabet::kCodeLen:
-      return kLiteral | (1u << 8) | (static_cast<std::uint32_t>(sym) << 16);
+      return Literal(static_cast<std::uint32_t>(sym));
   }
-  return 0;
+  return kInvalid;
 }
 
 constexpr std::uint8_t ReverseByte(std::uint8_t b) {
@@ -92,13 +97,40 @@ std::uint32_t Reverse(std::uint32_t code, int bits) {
   return r16 >> (16 - bits);
 }
 
+// Merges two literals into one root slot wherever both codes fit in the root bits: for each
+// literal with a short code, each literal whose code fits in the bits left over fills the slots
+// where the two codes come one after the other. Uses the canonical order BuildTable left in
+// `sorted` (shortest codes first) and the reversed codes `rev` of the literal/length symbols.
+void PairLiterals(const std::uint8_t* lens, const std::uint16_t* sorted, const std::uint32_t* rev,
+                  int num_codes, std::uint32_t* table) {
+  for (int k1 = 0; k1 < num_codes; ++k1) {
+    const int s1 = sorted[k1];
+    const std::uint32_t len1 = lens[s1];
+    if (len1 >= kLitRootBits) break;
+    if (s1 >= 256) continue;
+    for (int k2 = 0; k2 < num_codes; ++k2) {
+      const int s2 = sorted[k2];
+      const std::uint32_t len = len1 + lens[s2];
+      if (len > kLitRootBits) break;
+      if (s2 >= 256) continue;
+      const std::uint32_t e = (2u << 24) | (static_cast<std::uint32_t>(s2) << 16) |
+                              (static_cast<std::uint32_t>(s1) << 8) | len;
+      for (std::uint32_t i = rev[k1] | (rev[k2] << len1); i < (1u << kLitRootBits);
+           i += 1u << len) {
+        table[i] = e;
+      }
+    }
+  }
+}
+
 // Builds the decoding table of the canonical Huffman code with code lengths lens[0, n): a root
 // table indexed by the next root_bits stream bits (DEFLATE sends codes most significant bit
 // first, so the index is the bit-reversed code), and sub-tables for longer codes. Rejects
 // over-subscribed codes, and incomplete ones except where zlib accepts them too (no code at all,
 // or a single one-bit code, for literal/length and distance codes).
 void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bits,
-                std::uint32_t* table, std::size_t capacity, const char* what) {
+                std::uint32_t* table, std::size_t capacity, const char* what,
+                bool pair_literals = false) {
   int count[kMaxCodeBits + 1] = {0};
   for (int s = 0; s < n; ++s) ++count[lens[s]];
   count[0] = 0;
@@ -113,7 +145,7 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
     if (alphabet == Alphabet::kCodeLen || max_len > 1) {
       throw InflateError(std::string("incomplete ") + what + " code");
     }
-    std::memset(table, 0, root_size * sizeof(std::uint32_t));  // unreached slots stay invalid
+    std::fill(table, table + root_size, kInvalid);  // slots no code reaches
   }
   // Symbols in canonical order (by length, then symbol), and their codes.
   int offset[kMaxCodeBits + 2] = {0};
@@ -144,6 +176,7 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
       w = std::max<std::uint8_t>(w, static_cast<std::uint8_t>(len - root_bits));
     }
   }
+  if (pair_literals) PairLiterals(lens, sorted, rev, num_codes, table);
   if (max_len <= root_bits) return;
   // Codes sharing a root prefix are consecutive in canonical order (their left-aligned values
   // increase), so each prefix gets its sub-table when its first long code comes up.
@@ -160,7 +193,7 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
       sub_offset = static_cast<std::uint32_t>(next_free);
       next_free += std::size_t{1} << width;
       if (next_free > capacity) throw InflateError(std::string("invalid ") + what + " code");
-      table[p] = kLink | (width << 8) | (sub_offset << 16) | static_cast<std::uint32_t>(root_bits);
+      table[p] = kLink | (width << 24) | (sub_offset << 8) | static_cast<std::uint32_t>(root_bits);
     }
     const std::uint32_t e = SymbolEntry(alphabet, s) | static_cast<std::uint32_t>(len);
     for (std::size_t i = rev[k] >> root_bits; i < (std::size_t{1} << width);
@@ -170,31 +203,14 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
   }
 }
 
-// Merges two literals into one root slot wherever both codes fit in the root bits: the second
-// slot is looked up with the bits that follow the first code. Slots are rewritten from the top so
-// that the (lower) slot of the second literal is still a single literal.
-void PairLiterals(std::uint32_t* table) {
-  for (int i = (1 << kLitRootBits) - 1; i >= 0; --i) {
-    const std::uint32_t e = table[i];
-    if (!(e & kLiteral)) continue;
-    const std::uint32_t len1 = e & 0xff;
-    if (len1 >= kLitRootBits) continue;
-    const std::uint32_t e2 = table[static_cast<std::uint32_t>(i) >> len1];
-    if (!(e2 & kLiteral)) continue;
-    const std::uint32_t len2 = e2 & 0xff;
-    if (len1 + len2 > kLitRootBits) continue;
-    table[i] = (len1 + len2) | kLiteral | (2u << 8) | (e & 0xff0000u) | ((e2 & 0xff0000u) << 8);
-  }
-}
-
 struct FixedTables {
   std::uint32_t lit[kLitTableSize];
   std::uint32_t dist[kDistTableSize];
   FixedTables() {
     std::uint8_t lens[288];
     for (int s = 0; s < 288; ++s) lens[s] = s < 144 ? 8 : s < 256 ? 9 : s < 280 ? 7 : 8;
-    BuildTable(lens, 288, Alphabet::kLitLen, kLitRootBits, lit, kLitTableSize, "fixed literal");
-    PairLiterals(lit);
+    BuildTable(lens, 288, Alphabet::kLitLen, kLitRootBits, lit, kLitTableSize, "fixed literal",
+               true);
     for (int s = 0; s < 32; ++s) lens[s] = 5;
     BuildTable(lens, 32, Alphabet::kDist, kDistRootBits, dist, kDistTableSize, "fixed distance");
   }
@@ -236,6 +252,152 @@ constexpr std::ptrdiff_t kFastOutMargin = 10 + 258 + 16;
 constexpr std::ptrdiff_t kFastInMargin = 16;
 
 const char kTruncated[] = "truncated (the compressed data ends early)";
+
+// The state the fast loop runs on (copied to locals so that it stays in registers).
+struct FastState {
+  const std::uint8_t* in;
+  const std::uint8_t* in_end;
+  std::uint64_t bitbuf;
+  std::uint32_t bitcount;
+  std::uint8_t* out;
+  std::uint8_t* out_begin;
+  std::uint8_t* out_end;
+};
+
+enum class FastStop { kMargin, kEndOfBlock, kBadLitLen, kBadDistance, kTooFarBack };
+
+// Decodes while at least kFastInMargin input and kFastOutMargin output bytes remain; returns why
+// it stopped (it does not throw: exceptions do not unwind through the target clones). No bound
+// checks beyond that are needed: each round reads at most 16 input bytes and writes at most
+// kFastOutMargin output bytes. Built twice on x86-64 Linux (with BMI2 shifts, and baseline), picked
+// at load time.
+#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("arch=haswell", "default")))
+#endif
+FastStop
+FastRounds(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist) {
+  const std::uint8_t* in = state->in;
+  // The caller guarantees both margins at the start, so these stay inside the buffers.
+  const std::uint8_t* const in_limit = state->in_end - kFastInMargin;
+  std::uint64_t b = state->bitbuf;
+  // Only the low 6 bits of n count the bits in b: literal slots are subtracted whole (their low
+  // byte is the code length), which leaves garbage above bit 7 but the low byte exact.
+  std::uint32_t n = state->bitcount;
+  std::uint8_t* out = state->out;
+  std::uint8_t* const out_begin = state->out_begin;
+  std::uint8_t* const out_limit = state->out_end - kFastOutMargin;
+  FastStop stop = FastStop::kMargin;
+  do {
+    b |= Load64(in) << (n & 63);
+    in += (~n & 63) >> 3;
+    n |= 56;
+    // Up to five root literal slots (at most 11 bits each) fit in the 56 bits.
+    std::uint32_t e = lit[b & kLitMask];
+#define THREEDRO_INFLATE_LITERAL \
+  Store16(out, e >> 8);          \
+  out += e >> 24;                \
+  b >>= CodeBits(e);             \
+  n -= e;                        \
+  e = lit[b & kLitMask];
+    if (IsLiteral(e)) {
+      THREEDRO_INFLATE_LITERAL
+      if (IsLiteral(e)) {
+        THREEDRO_INFLATE_LITERAL
+        if (IsLiteral(e)) {
+          THREEDRO_INFLATE_LITERAL
+          if (IsLiteral(e)) {
+            THREEDRO_INFLATE_LITERAL
+            if (IsLiteral(e)) {
+              Store16(out, e >> 8);
+              out += e >> 24;
+              b >>= CodeBits(e);
+              n -= e;
+              continue;
+            }
+          }
+        }
+      }
+    }
+#undef THREEDRO_INFLATE_LITERAL
+    // A length and distance take up to 15 + 5 + 15 + 13 = 48 bits.
+    if ((n & 63) < 48) {
+      b |= Load64(in) << (n & 63);
+      in += (~n & 63) >> 3;
+      n |= 56;
+    }
+    if (e & kLink) e = lit[Value(e) + LowBits(b >> kLitRootBits, Nibble(e))];
+    if (IsLiteral(e)) {  // a long literal code, from a sub-table: always one literal
+      *out++ = static_cast<std::uint8_t>(e >> 8);
+      b >>= CodeBits(e);
+      n -= CodeBits(e);
+      continue;
+    }
+    if (e & kBase) {
+      const std::uint32_t code_bits = CodeBits(e), extra = Nibble(e);
+      const std::uint32_t len = Value(e) + LowBits(b >> code_bits, extra);
+      b >>= code_bits + extra;
+      n -= code_bits + extra;
+      std::uint32_t d = dist[b & kDistMask];
+      if (d & kLink) d = dist[Value(d) + LowBits(b >> kDistRootBits, Nibble(d))];
+      if (!(d & kBase)) {
+        stop = FastStop::kBadDistance;
+        break;
+      }
+      const std::uint32_t dcode_bits = CodeBits(d), dextra = Nibble(d);
+      const std::uint32_t distance = Value(d) + LowBits(b >> dcode_bits, dextra);
+      b >>= dcode_bits + dextra;
+      n -= dcode_bits + dextra;
+      if (distance > out - out_begin) {
+        stop = FastStop::kTooFarBack;
+        break;
+      }
+      const std::uint8_t* src = out - distance;
+      std::uint8_t* const stop = out + len;
+      if (distance >= 16) {
+        // Each 16-byte chunk reads bytes already written (distance >= 16); the last may write
+        // up to 15 bytes past the match, inside the margin, later overwritten.
+        do {
+          std::uint8_t chunk[16];
+          std::memcpy(chunk, src, 16);
+          std::memcpy(out, chunk, 16);
+          out += 16;
+          src += 16;
+        } while (out < stop);
+      } else if (distance >= 8) {
+        do {
+          std::uint8_t chunk[8];
+          std::memcpy(chunk, src, 8);
+          std::memcpy(out, chunk, 8);
+          out += 8;
+          src += 8;
+        } while (out < stop);
+      } else if (distance == 1) {
+        const std::uint64_t v = 0x0101010101010101ull * *src;
+        do {
+          std::memcpy(out, &v, 8);
+          out += 8;
+        } while (out < stop);
+      } else {
+        for (std::uint32_t k = 0; k < len; ++k) out[k] = src[k];
+      }
+      out = stop;
+      continue;
+    }
+    if (e & kEnd) {
+      b >>= CodeBits(e);
+      n -= CodeBits(e);
+      stop = FastStop::kEndOfBlock;
+      break;
+    }
+    stop = FastStop::kBadLitLen;
+    break;
+  } while (in <= in_limit && out <= out_limit);
+  state->in = in;
+  state->bitbuf = b;
+  state->bitcount = n & 63;
+  state->out = out;
+  return stop;
+}
 
 class Inflater {
  public:
@@ -385,10 +547,10 @@ void Inflater::ReadDynamicTables() {
   while (i < total) {
     if (bitcount_ < kCodeLenRootBits + 7) Refill();
     const std::uint32_t e = cl_table[bitbuf_ & (kCodeLenTableSize - 1)];
-    if (!(e & kLiteral)) throw InflateError("invalid code-length code");
-    bitbuf_ >>= e & 0xff;
-    bitcount_ -= e & 0xff;
-    const std::uint32_t sym = (e >> 16) & 0xff;
+    if (!IsLiteral(e)) throw InflateError("invalid code-length code");
+    bitbuf_ >>= CodeBits(e);
+    bitcount_ -= CodeBits(e);
+    const std::uint32_t sym = Value(e);
     if (sym < 16) {
       lens[i++] = static_cast<std::uint8_t>(sym);
       continue;
@@ -410,8 +572,7 @@ void Inflater::ReadDynamicTables() {
   }
   if (lens[256] == 0) throw InflateError("no end-of-block code");
   BuildTable(lens, static_cast<int>(hlit), Alphabet::kLitLen, kLitRootBits, lit_, kLitTableSize,
-             "literal/length");
-  PairLiterals(lit_);
+             "literal/length", true);
   BuildTable(lens + hlit, static_cast<int>(hdist), Alphabet::kDist, kDistRootBits, dist_,
              kDistTableSize, "distance");
 }
@@ -420,27 +581,27 @@ void Inflater::ReadDynamicTables() {
 bool Inflater::CarefulSymbol(const std::uint32_t* lit, const std::uint32_t* dist) {
   if (bitcount_ < 48) Refill();
   std::uint32_t e = lit[bitbuf_ & kLitMask];
-  if (e & kLink) e = lit[(e >> 16) + LowBits(bitbuf_ >> kLitRootBits, (e >> 8) & 15)];
-  if (e & kLiteral) {
-    const std::uint32_t count = (e >> 8) & 3;
+  if (e & kLink) e = lit[Value(e) + LowBits(bitbuf_ >> kLitRootBits, Nibble(e))];
+  if (IsLiteral(e)) {
+    const std::uint32_t count = e >> 24;
     if (out_end_ - out_ < static_cast<std::ptrdiff_t>(count)) TooMuchData();
-    out_[0] = static_cast<std::uint8_t>(e >> 16);
-    if (count == 2) out_[1] = static_cast<std::uint8_t>(e >> 24);
+    out_[0] = static_cast<std::uint8_t>(e >> 8);
+    if (count == 2) out_[1] = static_cast<std::uint8_t>(e >> 16);
     out_ += count;
-    bitbuf_ >>= e & 0xff;
-    bitcount_ -= e & 0xff;
+    bitbuf_ >>= CodeBits(e);
+    bitcount_ -= CodeBits(e);
     return false;
   }
   if (e & kBase) {
-    const std::uint32_t code_bits = e & 0xff, extra = (e >> 8) & 15;
-    const std::uint32_t len = (e >> 16) + LowBits(bitbuf_ >> code_bits, extra);
+    const std::uint32_t code_bits = CodeBits(e), extra = Nibble(e);
+    const std::uint32_t len = Value(e) + LowBits(bitbuf_ >> code_bits, extra);
     bitbuf_ >>= code_bits + extra;
     bitcount_ -= code_bits + extra;
     std::uint32_t d = dist[bitbuf_ & kDistMask];
-    if (d & kLink) d = dist[(d >> 16) + LowBits(bitbuf_ >> kDistRootBits, (d >> 8) & 15)];
+    if (d & kLink) d = dist[Value(d) + LowBits(bitbuf_ >> kDistRootBits, Nibble(d))];
     if (!(d & kBase)) throw InflateError("invalid distance code");
-    const std::uint32_t dcode_bits = d & 0xff, dextra = (d >> 8) & 15;
-    const std::uint32_t distance = (d >> 16) + LowBits(bitbuf_ >> dcode_bits, dextra);
+    const std::uint32_t dcode_bits = CodeBits(d), dextra = Nibble(d);
+    const std::uint32_t distance = Value(d) + LowBits(bitbuf_ >> dcode_bits, dextra);
     bitbuf_ >>= dcode_bits + dextra;
     bitcount_ -= dcode_bits + dextra;
     if (distance > out_ - out_begin_) throw InflateError("distance too far back");
@@ -451,8 +612,8 @@ bool Inflater::CarefulSymbol(const std::uint32_t* lit, const std::uint32_t* dist
     return false;
   }
   if (e & kEnd) {
-    bitbuf_ >>= e & 0xff;
-    bitcount_ -= e & 0xff;
+    bitbuf_ >>= CodeBits(e);
+    bitcount_ -= CodeBits(e);
     return true;
   }
   throw InflateError("invalid literal/length code");
@@ -464,124 +625,24 @@ void Inflater::HuffmanBlock(const std::uint32_t* lit, const std::uint32_t* dist)
       if (CarefulSymbol(lit, dist)) return;
       continue;
     }
-    // Fast rounds in locals (kept in registers) while both margins hold.
-    const std::uint8_t* in = in_;
-    std::uint64_t b = bitbuf_;
-    std::uint32_t n = bitcount_;
-    std::uint8_t* out = out_;
-    bool end = false;
-    do {
-      b |= Load64(in) << n;
-      in += (63 - n) >> 3;
-      n |= 56;
-      // Up to five root literal slots (at most 11 bits each) fit in the 56 bits.
-      std::uint32_t e = lit[b & kLitMask];
-      if (e & kLiteral) {
-        Store16(out, e >> 16);
-        out += (e >> 8) & 3;
-        b >>= e & 0xff;
-        n -= e & 0xff;
-        e = lit[b & kLitMask];
-        if (e & kLiteral) {
-          Store16(out, e >> 16);
-          out += (e >> 8) & 3;
-          b >>= e & 0xff;
-          n -= e & 0xff;
-          e = lit[b & kLitMask];
-          if (e & kLiteral) {
-            Store16(out, e >> 16);
-            out += (e >> 8) & 3;
-            b >>= e & 0xff;
-            n -= e & 0xff;
-            e = lit[b & kLitMask];
-            if (e & kLiteral) {
-              Store16(out, e >> 16);
-              out += (e >> 8) & 3;
-              b >>= e & 0xff;
-              n -= e & 0xff;
-              e = lit[b & kLitMask];
-              if (e & kLiteral) {
-                Store16(out, e >> 16);
-                out += (e >> 8) & 3;
-                b >>= e & 0xff;
-                n -= e & 0xff;
-                continue;
-              }
-            }
-          }
-        }
-      }
-      // A length and distance take up to 15 + 5 + 15 + 13 = 48 bits.
-      if (n < 48) {
-        b |= Load64(in) << n;
-        in += (63 - n) >> 3;
-        n |= 56;
-      }
-      if (e & kLink) e = lit[(e >> 16) + LowBits(b >> kLitRootBits, (e >> 8) & 15)];
-      if (e & kLiteral) {  // a long literal code, from a sub-table: always one literal
-        *out++ = static_cast<std::uint8_t>(e >> 16);
-        b >>= e & 0xff;
-        n -= e & 0xff;
-        continue;
-      }
-      if (e & kBase) {
-        const std::uint32_t code_bits = e & 0xff, extra = (e >> 8) & 15;
-        const std::uint32_t len = (e >> 16) + LowBits(b >> code_bits, extra);
-        b >>= code_bits + extra;
-        n -= code_bits + extra;
-        std::uint32_t d = dist[b & kDistMask];
-        if (d & kLink) d = dist[(d >> 16) + LowBits(b >> kDistRootBits, (d >> 8) & 15)];
-        if (!(d & kBase)) throw InflateError("invalid distance code");
-        const std::uint32_t dcode_bits = d & 0xff, dextra = (d >> 8) & 15;
-        const std::uint32_t distance = (d >> 16) + LowBits(b >> dcode_bits, dextra);
-        b >>= dcode_bits + dextra;
-        n -= dcode_bits + dextra;
-        if (distance > out - out_begin_) throw InflateError("distance too far back");
-        const std::uint8_t* src = out - distance;
-        std::uint8_t* const stop = out + len;
-        if (distance >= 16) {
-          // Each 16-byte chunk reads bytes already written (distance >= 16); the last may write
-          // up to 15 bytes past the match, inside the margin, later overwritten.
-          do {
-            std::uint8_t chunk[16];
-            std::memcpy(chunk, src, 16);
-            std::memcpy(out, chunk, 16);
-            out += 16;
-            src += 16;
-          } while (out < stop);
-        } else if (distance >= 8) {
-          do {
-            std::uint8_t chunk[8];
-            std::memcpy(chunk, src, 8);
-            std::memcpy(out, chunk, 8);
-            out += 8;
-            src += 8;
-          } while (out < stop);
-        } else if (distance == 1) {
-          const std::uint64_t v = 0x0101010101010101ull * *src;
-          do {
-            std::memcpy(out, &v, 8);
-            out += 8;
-          } while (out < stop);
-        } else {
-          for (std::uint32_t k = 0; k < len; ++k) out[k] = src[k];
-        }
-        out = stop;
-        continue;
-      }
-      if (e & kEnd) {
-        b >>= e & 0xff;
-        n -= e & 0xff;
-        end = true;
+    FastState s{in_, in_end_, bitbuf_, bitcount_, out_, out_begin_, out_end_};
+    const FastStop stop = FastRounds(&s, lit, dist);
+    in_ = s.in;
+    bitbuf_ = s.bitbuf;
+    bitcount_ = s.bitcount;
+    out_ = s.out;
+    switch (stop) {
+      case FastStop::kMargin:
         break;
-      }
-      throw InflateError("invalid literal/length code");
-    } while (in_end_ - in >= kFastInMargin && out_end_ - out >= kFastOutMargin);
-    in_ = in;
-    bitbuf_ = b;
-    bitcount_ = n;
-    out_ = out;
-    if (end) return;
+      case FastStop::kEndOfBlock:
+        return;
+      case FastStop::kBadLitLen:
+        throw InflateError("invalid literal/length code");
+      case FastStop::kBadDistance:
+        throw InflateError("invalid distance code");
+      case FastStop::kTooFarBack:
+        throw InflateError("distance too far back");
+    }
   }
 }
 
