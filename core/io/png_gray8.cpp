@@ -6,6 +6,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include "core/io/zlib_inflate.hpp"
 
@@ -107,16 +110,106 @@ void UnfilterPaeth(const std::uint8_t* in, const std::uint8_t* prev, std::uint8_
 
 }  // namespace
 
-std::uint32_t Crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
+namespace {
+
+// The CRC register after data, starting from `crc` (no inversions).
+std::uint32_t RawCrc(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
   const auto& t = Crc().t;
-  crc = ~crc;
   for (; size >= 8; data += 8, size -= 8) {
     const std::uint32_t lo = Load32Le(data) ^ crc, hi = Load32Le(data + 4);
     crc = t[7][lo & 0xff] ^ t[6][(lo >> 8) & 0xff] ^ t[5][(lo >> 16) & 0xff] ^ t[4][lo >> 24] ^
           t[3][hi & 0xff] ^ t[2][(hi >> 8) & 0xff] ^ t[1][(hi >> 16) & 0xff] ^ t[0][hi >> 24];
   }
   for (; size > 0; ++data, --size) crc = t[0][(crc ^ *data) & 0xff] ^ (crc >> 8);
-  return ~crc;
+  return crc;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define THREEDRO_CRC_CLMUL 1
+// Carry-less-multiply folding. Load 16 bytes little-endian into a 128-bit register X; with the
+// CRC's bit order, bit j of X is the coefficient of x^(127 - j) of the block's polynomial, and
+// each 64-bit half is a polynomial of degree < 64 in the same reflected order. PCLMULQDQ of two
+// such halves A, B gives A * B * x in the 128-bit order. So moving a block D bits further on
+// (multiplying by x^D) is: low half times (x^(D + 63) mod P), high half times (x^(D - 1) mod P),
+// both congruent modulo P and short enough to fit 128 bits. Four blocks are folded in parallel
+// over 64-byte strides, combined, and the last 16 bytes finished with the tables.
+
+// x^n mod P in the reflected 64-bit layout above (the 32 remainder bits in the high half).
+std::uint64_t XPowModP(int n) {
+  std::uint32_t r = 1;  // normal order: bit d is the coefficient of x^d
+  for (int i = 0; i < n; ++i) r = (r << 1) ^ ((r & 0x80000000u) ? 0x04C11DB7u : 0u);
+  std::uint32_t reflected = 0;
+  for (int d = 0; d < 32; ++d) reflected |= ((r >> d) & 1u) << (31 - d);
+  return static_cast<std::uint64_t>(reflected) << 32;
+}
+
+struct FoldConstants {
+  std::uint64_t k128_lo, k128_hi, k512_lo, k512_hi;
+  bool clmul;
+  FoldConstants()
+      : k128_lo(XPowModP(128 + 63)),
+        k128_hi(XPowModP(128 - 1)),
+        k512_lo(XPowModP(512 + 63)),
+        k512_hi(XPowModP(512 - 1)),
+        clmul(__builtin_cpu_supports("pclmul") && __builtin_cpu_supports("sse2")) {}
+};
+
+const FoldConstants& Fold() {
+  static const FoldConstants constants;
+  return constants;
+}
+
+__attribute__((target("pclmul,sse2"))) inline __m128i FoldBlock(__m128i x, __m128i k) {
+  return _mm_xor_si128(_mm_clmulepi64_si128(x, k, 0x00), _mm_clmulepi64_si128(x, k, 0x11));
+}
+
+// Folds data[0, size) (size >= 64, a multiple of 16) into 16 bytes with the same CRC register
+// effect as the data starting from register `crc`; returns the register after them.
+__attribute__((target("pclmul,sse2"))) std::uint32_t FoldCrc(const std::uint8_t* data,
+                                                             std::size_t size, std::uint32_t crc) {
+  const FoldConstants& f = Fold();
+  const __m128i k128 =
+      _mm_set_epi64x(static_cast<long long>(f.k128_hi), static_cast<long long>(f.k128_lo));
+  const __m128i k512 =
+      _mm_set_epi64x(static_cast<long long>(f.k512_hi), static_cast<long long>(f.k512_lo));
+  const auto load = [](const std::uint8_t* p) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  };
+  // Starting from register crc is the same as starting from 0 with crc XORed into the first
+  // four bytes.
+  __m128i x0 = _mm_xor_si128(load(data), _mm_cvtsi32_si128(static_cast<int>(crc)));
+  __m128i x1 = load(data + 16), x2 = load(data + 32), x3 = load(data + 48);
+  data += 64;
+  size -= 64;
+  for (; size >= 64; data += 64, size -= 64) {
+    x0 = _mm_xor_si128(FoldBlock(x0, k512), load(data));
+    x1 = _mm_xor_si128(FoldBlock(x1, k512), load(data + 16));
+    x2 = _mm_xor_si128(FoldBlock(x2, k512), load(data + 32));
+    x3 = _mm_xor_si128(FoldBlock(x3, k512), load(data + 48));
+  }
+  __m128i x = _mm_xor_si128(FoldBlock(x0, k128), x1);
+  x = _mm_xor_si128(FoldBlock(x, k128), x2);
+  x = _mm_xor_si128(FoldBlock(x, k128), x3);
+  for (; size >= 16; data += 16, size -= 16) x = _mm_xor_si128(FoldBlock(x, k128), load(data));
+  alignas(16) std::uint8_t last[16];
+  _mm_store_si128(reinterpret_cast<__m128i*>(last), x);
+  return RawCrc(last, 16, 0);
+}
+#endif
+
+}  // namespace
+
+std::uint32_t Crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
+  crc = ~crc;
+#if defined(THREEDRO_CRC_CLMUL)
+  if (size >= 128 && Fold().clmul) {
+    const std::size_t n = size & ~std::size_t{15};
+    crc = FoldCrc(data, n, crc);
+    data += n;
+    size -= n;
+  }
+#endif
+  return ~RawCrc(data, size, crc);
 }
 
 bool UnfilterRowBpp1(int filter, const std::uint8_t* in, const std::uint8_t* prev,

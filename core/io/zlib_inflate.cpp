@@ -97,28 +97,44 @@ std::uint32_t Reverse(std::uint32_t code, int bits) {
   return r16 >> (16 - bits);
 }
 
-// Merges two literals into one root slot wherever both codes fit in the root bits: for each
-// literal with a short code, each literal whose code fits in the bits left over fills the slots
-// where the two codes come one after the other. Uses the canonical order BuildTable left in
-// `sorted` (shortest codes first) and the reversed codes `rev` of the literal/length symbols.
+// dst[0, n) = src[0, n) for n a power of two (tables are small: a plain vector loop, no library
+// call).
+void CopyEntries(const std::uint32_t* src, std::uint32_t* dst, std::size_t n) {
+#if defined(__SSE2__)
+  if (n >= 4) {
+    for (std::size_t i = 0; i < n; i += 4) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i),
+                       _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i)));
+    }
+    return;
+  }
+#endif
+  std::memcpy(dst, src, n * sizeof(std::uint32_t));
+}
+
+// Merges two literals into one root slot wherever both codes fit in the root bits. For a
+// literal whose code c1 is len1 bits long, the slots c1 + (j << len1) are those whose next bits
+// j start with the second code; single[j] is that code's entry if it is at most
+// kLitRootBits - len1 bits long. `single` is the root table before pairing (pairs go to table).
 void PairLiterals(const std::uint8_t* lens, const std::uint16_t* sorted, const std::uint32_t* rev,
-                  int num_codes, std::uint32_t* table) {
-  for (int k1 = 0; k1 < num_codes; ++k1) {
-    const int s1 = sorted[k1];
+                  int num_codes, const std::uint32_t* single, std::uint32_t* table) {
+  // What a slot's second literal adds to the pair entry: its byte (bits 16-23) and its length;
+  // 0xff, which no pair accepts, where the slot does not start with a literal code.
+  std::uint32_t second[1u << kLitRootBits];
+  for (std::uint32_t j = 0; j < (1u << kLitRootBits); ++j) {
+    const std::uint32_t e = single[j];
+    second[j] = IsLiteral(e) ? ((e & 0xff00u) << 8) | CodeBits(e) : 0xffu;
+  }
+  for (int k = 0; k < num_codes; ++k) {
+    const std::uint32_t s1 = sorted[k];
     const std::uint32_t len1 = lens[s1];
     if (len1 >= kLitRootBits) break;
     if (s1 >= 256) continue;
-    for (int k2 = 0; k2 < num_codes; ++k2) {
-      const int s2 = sorted[k2];
-      const std::uint32_t len = len1 + lens[s2];
-      if (len > kLitRootBits) break;
-      if (s2 >= 256) continue;
-      const std::uint32_t e = (2u << 24) | (static_cast<std::uint32_t>(s2) << 16) |
-                              (static_cast<std::uint32_t>(s1) << 8) | len;
-      for (std::uint32_t i = rev[k1] | (rev[k2] << len1); i < (1u << kLitRootBits);
-           i += 1u << len) {
-        table[i] = e;
-      }
+    const std::uint32_t rest = kLitRootBits - len1;
+    const std::uint32_t first = (2u << 24) | (s1 << 8) | len1;
+    for (std::uint32_t j = 0; j < (1u << rest); ++j) {
+      const std::uint32_t p = second[j];
+      if ((p & 0xff) <= rest) table[rev[k] | (j << len1)] = first + p;
     }
   }
 }
@@ -140,12 +156,10 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
     if (left < 0) throw InflateError(std::string("over-subscribed ") + what + " code");
     if (count[len] != 0) max_len = len;
   }
+  if (root_bits < 1 || root_bits > kLitRootBits) throw InflateError("root table size");
   const std::size_t root_size = std::size_t{1} << root_bits;
-  if (left > 0) {
-    if (alphabet == Alphabet::kCodeLen || max_len > 1) {
-      throw InflateError(std::string("incomplete ") + what + " code");
-    }
-    std::fill(table, table + root_size, kInvalid);  // slots no code reaches
+  if (left > 0 && (alphabet == Alphabet::kCodeLen || max_len > 1)) {
+    throw InflateError(std::string("incomplete ") + what + " code");
   }
   // Symbols in canonical order (by length, then symbol), and their codes.
   int offset[kMaxCodeBits + 2] = {0};
@@ -165,18 +179,31 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
   if (max_len > root_bits) std::memset(sub_bits, 0, root_size);
   std::uint32_t rev[288];
   for (int k = 0; k < num_codes; ++k) {
-    const int s = sorted[k];
-    const int len = lens[s];
+    const int len = lens[sorted[k]];
     rev[k] = Reverse(next_code[len]++, len);
-    if (len <= root_bits) {
-      const std::uint32_t e = SymbolEntry(alphabet, s) | static_cast<std::uint32_t>(len);
-      for (std::size_t i = rev[k]; i < root_size; i += std::size_t{1} << len) table[i] = e;
-    } else {
+    if (len > root_bits) {
       std::uint8_t& w = sub_bits[rev[k] & (root_size - 1)];
       w = std::max<std::uint8_t>(w, static_cast<std::uint8_t>(len - root_bits));
     }
   }
-  if (pair_literals) PairLiterals(lens, sorted, rev, num_codes, table);
+  // The root table by doubling: after step len, root[0, 2^len) decodes every code of at most len
+  // bits (a code of length l < len repeats every 2^l slots). Slots no such code reaches hold
+  // kInvalid until a longer code's sub-table link replaces them.
+  std::uint32_t single[1u << kLitRootBits];
+  std::uint32_t* const root = pair_literals ? single : table;
+  root[0] = kInvalid;
+  int k = 0;
+  for (int len = 1; len <= root_bits; ++len) {
+    const std::size_t half = std::size_t{1} << (len - 1);
+    CopyEntries(root, root + half, half);
+    for (; k < num_codes && lens[sorted[k]] == len; ++k) {
+      root[rev[k]] = SymbolEntry(alphabet, sorted[k]) | static_cast<std::uint32_t>(len);
+    }
+  }
+  if (pair_literals) {
+    CopyEntries(single, table, root_size);
+    PairLiterals(lens, sorted, rev, num_codes, single, table);
+  }
   if (max_len <= root_bits) return;
   // Codes sharing a root prefix are consecutive in canonical order (their left-aligned values
   // increase), so each prefix gets its sub-table when its first long code comes up.

@@ -336,6 +336,14 @@ TEST(Crc32, KnownValueAndReference) {
   for (size_t n : {0u, 1u, 7u, 8u, 9u, 63u, 10007u}) {
     EXPECT_EQ(Crc32(d.data(), n), ReferenceCrc(d.data(), n)) << n;
   }
+  // Every length and alignment around the folding path's block sizes (16, 64, 128 bytes).
+  for (size_t n = 100; n < 400; ++n) {
+    for (size_t offset = 0; offset < 3; ++offset) {
+      ASSERT_EQ(Crc32(d.data() + offset, n), ReferenceCrc(d.data() + offset, n)) << n;
+    }
+  }
+  const Bytes ones(5000, 0xff);
+  EXPECT_EQ(Crc32(ones.data(), ones.size()), ReferenceCrc(ones.data(), ones.size()));
   EXPECT_EQ(Crc32(d.data() + 100, 900, Crc32(d.data(), 100)), Crc32(d.data(), 1000));
 }
 
