@@ -13,24 +13,55 @@
 namespace threedro::core {
 namespace {
 
-void ShiftInPlace(cv::Mat* m, int dr, int dc) {
-  const int n = m->rows;
-  const int c0 = std::max(0, -dc), c1 = std::min(n, n - dc);
-  auto row = [&](int r) {
-    float* dst = m->ptr<float>(r);
-    const int src_r = r + dr;
-    if (src_r < 0 || src_r >= n || c1 <= c0) {
+// Zeroes the cells of the n x n window at (r0, c0) of `buf` that a shift by (dr, dc) drops:
+// new(r, c) = old(r + dr, c + dc) keeps old rows [dr, n + dr) and columns [dc, n + dc).
+void ZeroDropped(cv::Mat* buf, int r0, int c0, int n, int dr, int dc) {
+  const int keep_r0 = std::clamp(dr, 0, n), keep_r1 = std::clamp(n + dr, 0, n);
+  const int keep_c0 = std::clamp(dc, 0, n), keep_c1 = std::clamp(n + dc, 0, n);
+  for (int r = 0; r < n; ++r) {
+    float* row = buf->ptr<float>(r0 + r) + c0;
+    if (r < keep_r0 || r >= keep_r1 || keep_c0 >= keep_c1) {
+      std::fill(row, row + n, 0.0f);
+    } else {
+      std::fill(row, row + keep_c0, 0.0f);
+      std::fill(row + keep_c1, row + n, 0.0f);
+    }
+  }
+}
+
+// Copies the n x n block with its corner at (src_r, src_c) of `buf` (cells outside the buffer read
+// as zero) to the corner (dst_r, dst_c), then zeroes the cells of the n x n block at
+// (old_r, old_c) that lie outside the destination. When every non-zero cell was inside the old
+// block and the source, every non-zero cell is then inside the destination.
+void MoveBlock(cv::Mat* buf, int n, int src_r, int src_c, int dst_r, int dst_c, int old_r,
+               int old_c) {
+  const int N = buf->rows;
+  const int c0 = std::max(0, -src_c), c1 = std::min(n, N - src_c);  // source columns inside
+  auto copy_row = [&](int r) {
+    float* dst = buf->ptr<float>(dst_r + r) + dst_c;
+    const int sr = src_r + r;
+    if (sr < 0 || sr >= N || c0 >= c1) {
       std::fill(dst, dst + n, 0.0f);
       return;
     }
-    std::memmove(dst + c0, m->ptr<float>(src_r) + c0 + dc, sizeof(float) * (c1 - c0));
+    std::memmove(dst + c0, buf->ptr<float>(sr) + src_c + c0, sizeof(float) * (c1 - c0));
     std::fill(dst, dst + c0, 0.0f);
     std::fill(dst + c1, dst + n, 0.0f);
   };
-  if (dr >= 0) {
-    for (int r = 0; r < n; ++r) row(r);
+  // Rows in the order that reads each source row before it is overwritten.
+  if (dst_r <= src_r) {
+    for (int r = 0; r < n; ++r) copy_row(r);
   } else {
-    for (int r = n - 1; r >= 0; --r) row(r);
+    for (int r = n - 1; r >= 0; --r) copy_row(r);
+  }
+  for (int r = old_r; r < old_r + n; ++r) {
+    float* row = buf->ptr<float>(r);
+    if (r < dst_r || r >= dst_r + n) {
+      std::fill(row + old_c, row + old_c + n, 0.0f);
+      continue;
+    }
+    if (old_c < dst_c) std::fill(row + old_c, row + std::min(dst_c, old_c + n), 0.0f);
+    if (old_c > dst_c) std::fill(row + std::max(old_c, dst_c + n), row + old_c + n, 0.0f);
   }
 }
 
@@ -86,8 +117,12 @@ LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
   half_cells_ = static_cast<int>(
       std::ceil((config.max_range_m + config.recentre_margin_m) / config.resolution_m));
   const int n = 2 * half_cells_ + 1;
-  raw_ = cv::Mat::zeros(n, n, CV_32F);
-  blurred_ = cv::Mat::zeros(n, n, CV_32F);
+  const int buffer = n + 2 * kSlackCells;
+  raw_buffer_ = cv::Mat::zeros(buffer, buffer, CV_32F);
+  blurred_buffer_ = cv::Mat::zeros(buffer, buffer, CV_32F);
+  const cv::Rect window(window_col_, window_row_, n, n);
+  raw_ = raw_buffer_(window);
+  blurred_ = blurred_buffer_(window);
   blocks_ = (n + kBlock - 1) / kBlock;
   block_dirty_.assign(static_cast<size_t>(blocks_) * blocks_, 0);
   block_row_dirty_.assign(blocks_, 0);
@@ -113,14 +148,31 @@ bool LocalMap::Recentre(const Eigen::Vector2d& p) {
   if (std::max(std::abs(off.x()), std::abs(off.y())) <= config_.recentre_margin_m) return false;
   const int dr = static_cast<int>(std::lround((new_ox - origin_x_m_) / res));
   const int dc = static_cast<int>(std::lround((new_oy - origin_y_m_) / res));
-  // In place (no 36 MB allocation and first touch per grid): new(r, c) = old(r + dr, c + dc), rows
-  // visited in the order that reads each source row before it is overwritten.
   // The maxima only need a full recount when a cell holding one leaves the grid.
   if (DroppedMax(raw_, dr, dc) >= raw_max_stored_ ||
       DroppedMax(blurred_, dr, dc) >= blur_max_stored_) {
     maxima_valid_ = false;
   }
-  for (cv::Mat* m : {&raw_, &blurred_}) ShiftInPlace(m, dr, dc);
+  // new(r, c) = old(r + dr, c + dc): the window moves by (dr, dc) in its buffers. The cells it
+  // drops are zeroed; those it takes in are zero already. Only when it would leave the buffers
+  // is it copied back to their centre (every kSlackCells / shift recentres).
+  const int n = raw_.rows;
+  for (cv::Mat* buf : {&raw_buffer_, &blurred_buffer_}) {
+    ZeroDropped(buf, window_row_, window_col_, n, dr, dc);
+  }
+  int to_r = window_row_ + dr, to_c = window_col_ + dc;
+  const int last = raw_buffer_.rows - n;
+  if (to_r < 0 || to_r > last || to_c < 0 || to_c > last) {
+    for (cv::Mat* buf : {&raw_buffer_, &blurred_buffer_}) {
+      MoveBlock(buf, n, to_r, to_c, kSlackCells, kSlackCells, window_row_, window_col_);
+    }
+    to_r = to_c = kSlackCells;
+  }
+  window_row_ = to_r;
+  window_col_ = to_c;
+  const cv::Rect window(window_col_, window_row_, n, n);
+  raw_ = raw_buffer_(window);
+  blurred_ = blurred_buffer_(window);
   origin_x_m_ = new_ox;
   origin_y_m_ = new_oy;
   return true;

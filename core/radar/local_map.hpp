@@ -102,6 +102,12 @@ class LocalMap {
  private:
   LocalMapConfig config_;
   int half_cells_ = 0;  // grid is (2 half + 1)^2
+  // The grids are windows into buffers kSlackCells larger on every side, zero outside the window:
+  // a recentre moves the window and zeroes the strips that leave it, and copies the grids only
+  // when the window would leave its buffer (docs/performance.md).
+  static constexpr int kSlackCells = 256;
+  cv::Mat raw_buffer_, blurred_buffer_;
+  int window_row_ = kSlackCells, window_col_ = kSlackCells;  // window's corner in the buffers
   cv::Mat raw_, blurred_;
   double origin_x_m_ = 0.0, origin_y_m_ = 0.0;
   // Lazy decay: the true value of a cell is decay_ * stored, so a scan only touches the cells it

@@ -185,6 +185,60 @@ TEST(LocalMap, RecentreKeepsWorldContent) {
   EXPECT_FLOAT_EQ(map.RawAt(p), before);  // whole-cell shift: exact
 }
 
+// A recentre moves the grids' window inside larger buffers and copies only when the window would
+// leave them: after every shift the grids must be exactly those of a plain copy,
+// new(r, c) = old(r + dr, c + dc) with zeros taken in, over long walks in every direction (many
+// window moves back to the buffer centre), a diagonal and a jump larger than the grid.
+TEST(LocalMap, RecentreIsAPlainShiftOfTheGrids) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  Scene sc;
+  for (int k = 0; k < 4000; ++k) sc.image(rng() % kRows, rng() % kBins) = u(rng);
+  LocalMapConfig c = SmallMap();
+  c.max_range_m = 20.0;  // a 501-cell grid: smaller than the buffers' slack on either side
+  LocalMap map(c);
+  map.Update(sc.placed(Pose2{}), Pose2{});
+  auto shifted = [](const cv::Mat& m, int dr, int dc) {
+    cv::Mat out = cv::Mat::zeros(m.size(), m.type());
+    for (int r = 0; r < m.rows; ++r) {
+      for (int c = 0; c < m.cols; ++c) {
+        const int sr = r + dr, sc2 = c + dc;
+        if (sr >= 0 && sr < m.rows && sc2 >= 0 && sc2 < m.cols) {
+          out.at<float>(r, c) = m.at<float>(sr, sc2);
+        }
+      }
+    }
+    return out;
+  };
+  std::vector<Eigen::Vector2d> walk;
+  Eigen::Vector2d p(0.0, 0.0);
+  for (const Eigen::Vector2d& step :
+       {Eigen::Vector2d(7.3, 0.0), Eigen::Vector2d(0.0, -9.1), Eigen::Vector2d(-11.2, 0.0),
+        Eigen::Vector2d(0.0, 6.4), Eigen::Vector2d(8.1, 8.7)}) {
+    for (int k = 0; k < 12; ++k) walk.push_back(p += step);
+  }
+  walk.push_back(p += Eigen::Vector2d(25.0, -3.0));   // more than the margin in one go
+  walk.push_back(p += Eigen::Vector2d(900.0, 40.0));  // farther than the grid is wide
+  int shifts = 0;
+  for (size_t k = 0; k < walk.size(); ++k) {
+    if (k == walk.size() - 1) {
+      ASSERT_GT(cv::norm(map.raw(), cv::NORM_INF), 0.0);
+    }
+    const cv::Mat raw = map.raw().clone(), blurred = map.blurred().clone();
+    const Eigen::Vector2d o = map.origin_m();
+    if (!map.Recentre(walk[k])) continue;
+    ++shifts;
+    const Eigen::Vector2d d = (map.origin_m() - o) / c.resolution_m;
+    const int dr = static_cast<int>(std::lround(d.x())), dc = static_cast<int>(std::lround(d.y()));
+    ASSERT_EQ(cv::norm(map.raw(), shifted(raw, dr, dc), cv::NORM_INF), 0.0) << "step " << k;
+    ASSERT_EQ(cv::norm(map.blurred(), shifted(blurred, dr, dc), cv::NORM_INF), 0.0) << "step " << k;
+    // Scans still land where the world says after the window moved.
+    if (k + 1 < walk.size()) map.Update(sc.placed(Pose2{0.0, walk[k]}), Pose2{0.0, walk[k]});
+  }
+  EXPECT_GT(shifts, 40);
+  EXPECT_EQ(cv::norm(map.raw(), cv::NORM_INF), 0.0);  // the jump left nothing behind
+}
+
 // The bin runs the update samples: maximal runs of bins that are not <= 0, found 64 at a time,
 // must be those of a bin-by-bin scan (runs across chunk boundaries, at both ends, -0 and
 // negative bins, lengths that are not a multiple of 4).
