@@ -195,7 +195,7 @@ TEST(LocalMap, RecentreIsAPlainShiftOfTheGrids) {
   Scene sc;
   for (int k = 0; k < 4000; ++k) sc.image(rng() % kRows, rng() % kBins) = u(rng);
   LocalMapConfig c = SmallMap();
-  c.max_range_m = 20.0;  // a 501-cell grid: smaller than the buffers' slack on either side
+  c.max_range_m = 20.0;  // a 501-cell grid, quick to compare after every shift
   LocalMap map(c);
   map.Update(sc.placed(Pose2{}), Pose2{});
   auto shifted = [](const cv::Mat& m, int dr, int dc) {
