@@ -317,6 +317,13 @@ PngGray8Result DecodePngGray8(const std::uint8_t* data, std::size_t size, PngGra
   if (!seen_idat) throw PngDecodeError("no IDAT chunk (no image data)");
   if (!seen_iend) throw PngDecodeError("truncated (no IEND chunk)");
 
+  // DEFLATE expands at most 1032-fold (a 258-byte match in 2 bits), plus headers: a stream too
+  // short for the image is rejected before the image buffers are allocated.
+  if (filtered_size > 1032 * std::uint64_t{compressed_size} + 1024) {
+    throw PngDecodeError("image data: " + std::to_string(compressed_size) +
+                         " compressed bytes cannot hold a " + std::to_string(width) + " x " +
+                         std::to_string(height) + " image (truncated or corrupt)");
+  }
   std::vector<std::uint8_t>& compressed = image->compressed;
   if (compressed.size() < compressed_size) compressed.resize(compressed_size);
   std::size_t at = 0;

@@ -469,6 +469,11 @@ TEST(PngGray8Radar, CorruptFilesGiveClearErrors) {
     const std::string e = DecodeError(AssemblePng(6, 20, filtered));
     EXPECT_NE(e.find("invalid filter type 7 in row 3"), std::string::npos) << e;
   }
+  // An IHDR claiming far more pixels than the data could hold: rejected before allocating.
+  b = good;
+  for (int k = 0; k < 4; ++k) b[20 + k] = static_cast<std::uint8_t>(0x00100000u >> (24 - 8 * k));
+  FixCrc(&b, 8);
+  EXPECT_NE(DecodeError(b).find("cannot hold"), std::string::npos) << DecodeError(b);
   // No IEND; no IDAT.
   b = good;
   b.resize(ChunkOffsets(good, "IEND").at(0));
