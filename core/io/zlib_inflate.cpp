@@ -5,6 +5,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace threedro::core {
 namespace {
@@ -673,11 +676,59 @@ void Inflater::HuffmanBlock(const std::uint32_t* lit, const std::uint32_t* dist)
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#define THREEDRO_ADLER_AVX2 1
+// The SSE2 scheme below with 32-byte vectors: weights 32..1 by a byte-times-byte multiply-add.
+// Processes whole 32-byte vectors of data[0, size) and returns how many bytes it consumed.
+__attribute__((target("avx2"))) std::size_t Adler32Avx2(const std::uint8_t* data, std::size_t size,
+                                                        std::uint64_t* a, std::uint64_t* b) {
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256i weights =
+      _mm256_set_epi8(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
+                      23, 24, 25, 26, 27, 28, 29, 30, 31, 32);
+  const __m256i ones = _mm256_set1_epi16(1);
+  std::size_t done = 0;
+  while (size - done >= 32) {
+    const std::size_t m = std::min<std::size_t>((size - done) / 32, 1024);
+    const std::uint8_t* p = data + done;
+    __m256i vs1 = zero, vprefix = zero, vs2 = zero;
+    for (std::size_t k = 0; k < m; ++k) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32 * k));
+      vprefix = _mm256_add_epi32(vprefix, vs1);
+      vs1 = _mm256_add_epi32(vs1, _mm256_sad_epu8(v, zero));
+      vs2 = _mm256_add_epi32(vs2, _mm256_madd_epi16(_mm256_maddubs_epi16(v, weights), ones));
+    }
+    alignas(32) std::uint32_t s1[8], pre[8], s2[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(s1), vs1);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(pre), vprefix);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(s2), vs2);
+    std::uint64_t sum1 = 0, prefix = 0, sum2 = 0;
+    for (int l = 0; l < 8; ++l) {
+      sum1 += s1[l];
+      prefix += pre[l];
+      sum2 += s2[l];
+    }
+    *b = (*b + 32 * m * *a + 32 * prefix + sum2) % 65521;
+    *a = (*a + sum1) % 65521;
+    done += 32 * m;
+  }
+  return done;
+}
+#endif
+
 }  // namespace
 
 std::uint32_t Adler32(const std::uint8_t* data, std::size_t size, std::uint32_t adler) {
   constexpr std::uint32_t kMod = 65521;
   std::uint64_t a = adler & 0xffff, b = adler >> 16;
+#if defined(THREEDRO_ADLER_AVX2)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && size >= 64) {
+    const std::size_t done = Adler32Avx2(data, size, &a, &b);
+    data += done;
+    size -= done;
+  }
+#endif
 #if defined(__SSE2__)
   // Blocks of 16-byte vectors: for a block of m vectors v_0..v_{m-1} of bytes x,
   //   a += sum(x),   b += 16 m a + 16 sum_k (m - 1 - k) sum(v_k) + sum_k sum_j (16 - j) v_k[j].
