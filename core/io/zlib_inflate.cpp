@@ -142,6 +142,40 @@ void PairLiterals(const std::uint8_t* lens, const std::uint16_t* sorted, const s
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#define THREEDRO_PAIR_AVX2 1
+// PairLiterals slot by slot, eight at a time: table[i] = the pair of single[i] and the literal
+// that starts at bit len1 of i (single[i >> len1]) where both fit in the root bits, else
+// single[i]. The second literal's contribution is precomputed per slot as in PairLiterals.
+__attribute__((target("avx2"))) void PairSlotsAvx2(const std::uint32_t* single,
+                                                   std::uint32_t* table) {
+  constexpr int kSlots = 1 << kLitRootBits;
+  alignas(32) std::uint32_t second[kSlots];
+  const __m256i one = _mm256_set1_epi32(1), low = _mm256_set1_epi32(0xff);
+  const __m256i byte1 = _mm256_set1_epi32(0xff00);
+  for (int j = 0; j < kSlots; j += 8) {
+    const __m256i e = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(single + j));
+    const __m256i literal = _mm256_cmpeq_epi32(_mm256_srli_epi32(e, 24), one);
+    const __m256i p =
+        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(e, byte1), 8), _mm256_and_si256(e, low));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(second + j), _mm256_blendv_epi8(low, p, literal));
+  }
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i limit = _mm256_set1_epi32(kLitRootBits + 1), top = _mm256_set1_epi32(1 << 24);
+  for (int i = 0; i < kSlots; i += 8) {
+    const __m256i e = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(single + i));
+    const __m256i len1 = _mm256_and_si256(e, low);
+    const __m256i index = _mm256_srlv_epi32(_mm256_add_epi32(_mm256_set1_epi32(i), lane), len1);
+    const __m256i p = _mm256_i32gather_epi32(reinterpret_cast<const int*>(second), index, 4);
+    const __m256i fits =
+        _mm256_cmpgt_epi32(limit, _mm256_add_epi32(len1, _mm256_and_si256(p, low)));
+    const __m256i ok = _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_srli_epi32(e, 24), one), fits);
+    const __m256i pair = _mm256_add_epi32(_mm256_add_epi32(e, top), p);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(table + i), _mm256_blendv_epi8(e, pair, ok));
+  }
+}
+#endif
+
 // Builds the decoding table of the canonical Huffman code with code lengths lens[0, n): a root
 // table indexed by the next root_bits stream bits (DEFLATE sends codes most significant bit
 // first, so the index is the bit-reversed code), and sub-tables for longer codes. Rejects
@@ -204,8 +238,16 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
     }
   }
   if (pair_literals) {
-    CopyEntries(single, table, root_size);
-    PairLiterals(lens, sorted, rev, num_codes, single, table);
+#if defined(THREEDRO_PAIR_AVX2)
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) {
+      PairSlotsAvx2(single, table);
+    } else
+#endif
+    {
+      CopyEntries(single, table, root_size);
+      PairLiterals(lens, sorted, rev, num_codes, single, table);
+    }
   }
   if (max_len <= root_bits) return;
   // Codes sharing a root prefix are consecutive in canonical order (their left-aligned values
