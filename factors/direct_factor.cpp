@@ -41,6 +41,7 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
       static_cast<int>(std::floor((config.max_range_m - scan.range_offset_m) / scan.resolution_m)));
   px.range_m.reserve(static_cast<size_t>(M) * 64);
   px.psi.reserve(static_cast<size_t>(M) * 64);
+  std::vector<int> row_bins(static_cast<size_t>(std::max(0, j1 + 1 - j0)));
   for (int i = 0; i < M; ++i) {
     const double a = scan.azimuths_rad[i];
     px.u[i] = Eigen::Vector2d(std::cos(a), std::sin(a));
@@ -49,12 +50,18 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
         gyro_motion ? gyro_motion->dt_s[i] : core::UsToS(scan.azimuth_times_us[i] - origin_us);
     px.row_begin[i] = px.num_pixels();
     const float* row = scan.image.data() + static_cast<size_t>(i) * N;
-    for (int j = j0; j <= j1; ++j) {
-      while (j + 8 <= j1 + 1 && NonePositive8(row + j)) j += 8;  // mostly zeros
-      if (j <= j1 && row[j] > 0.0f) {
-        px.range_m.push_back(scan.BinRange_m(j));
-        px.psi.push_back(row[j]);
-      }
+    // Collected into scratch and appended in one go (see DopplerFactor).
+    int n = 0;
+    ForEachMarked(
+        row, j0, j1 + 1, PositiveMask8, [](float x) { return x > 0.0f; },
+        [&](int j) { row_bins[static_cast<size_t>(n++)] = j; });
+    const size_t p0 = px.psi.size();
+    px.range_m.resize(p0 + static_cast<size_t>(n));
+    px.psi.resize(p0 + static_cast<size_t>(n));
+    for (int q = 0; q < n; ++q) {
+      const int j = row_bins[static_cast<size_t>(q)];
+      px.range_m[p0 + static_cast<size_t>(q)] = scan.BinRange_m(j);
+      px.psi[p0 + static_cast<size_t>(q)] = row[j];
     }
   }
   px.row_begin[M] = px.num_pixels();

@@ -32,6 +32,10 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
                static_cast<int>(std::floor((config.max_range_m - scan.range_offset_m) / res)) + 1);
   // b_down - b_up = 2 beta (cos a vx + sin a vy) / res (docs/conventions.md).
   const double k = 2.0 * scan.beta_s / res;
+  const int begin = std::max(b_lo, 0), end = std::min(b_hi, num_cols_);
+  // A row's pixels are collected into scratch first and appended in one go: pushing them one at
+  // a time was most of the set-up.
+  std::vector<int> row_bins(static_cast<size_t>(std::max(0, end - begin)));
   for (int i = 0; i < rows; ++i) {
     Row row;
     const double a = scan.azimuths_rad[static_cast<size_t>(i)];
@@ -40,16 +44,18 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
     row.image_row = i;
     row.pixel_begin = static_cast<int>(bins_.size());
     const float* d = scan.down.row(i).data();
-    const int end = std::min(b_hi, num_cols_);
-    for (int b = std::max(b_lo, 0); b < end; ++b) {
-      while (b + 8 <= end && AllZero8(d + b)) b += 8;  // mostly zeros
-      if (b < end && d[b] != 0.0f) {
-        bins_.push_back(b);
-        const double x = d[b];
-        double w = x;  // x^power by multiplication (libm pow was a fifth of the setup)
-        for (int p = 1; p < config.power; ++p) w *= x;
-        weights_.push_back(w);
-      }
+    int n = 0;
+    ForEachMarked(
+        d, begin, end, NonZeroMask8, [](float x) { return x != 0.0f; },
+        [&](int b) { row_bins[static_cast<size_t>(n++)] = b; });
+    bins_.insert(bins_.end(), row_bins.begin(), row_bins.begin() + n);
+    const size_t w0 = weights_.size();
+    weights_.resize(w0 + static_cast<size_t>(n));
+    for (int q = 0; q < n; ++q) {
+      const double x = d[row_bins[static_cast<size_t>(q)]];
+      double w = x;  // x^power by multiplication (libm pow was a fifth of the setup)
+      for (int p = 1; p < config.power; ++p) w *= x;
+      weights_[w0 + static_cast<size_t>(q)] = w;
     }
     row.pixel_end = static_cast<int>(bins_.size());
     if (row.pixel_end > row.pixel_begin) rows_.push_back(row);

@@ -55,30 +55,43 @@ inline bool UseAvx2Kernels() { return Avx2KernelsFlag().load(std::memory_order_r
 
 namespace threedro::factors {
 
-// Whether all 8 floats at p are zero / none is positive: the factors' set-up skips
-// the zeros of a preprocessed image 8 at a time (baseline SSE2; same result as the scalar tests,
-// NaN included).
-inline bool AllZero8(const float* p) {
+// Bit k set when p[k] != 0 / p[k] > 0, for the 8 floats at p: the factors' set-up collects the
+// few non-zero pixels of a preprocessed image 8 at a time (baseline SSE2; the same result as the
+// scalar tests, NaN included).
+inline unsigned NonZeroMask8(const float* p) {
 #ifdef THREEDRO_HAVE_AVX2_KERNELS
   const __m128 z = _mm_setzero_ps();
   const __m128 a = _mm_cmpneq_ps(_mm_loadu_ps(p), z), b = _mm_cmpneq_ps(_mm_loadu_ps(p + 4), z);
-  return _mm_movemask_ps(_mm_or_ps(a, b)) == 0;
+  return static_cast<unsigned>(_mm_movemask_ps(a) | _mm_movemask_ps(b) << 4);
 #else
-  for (int k = 0; k < 8; ++k)
-    if (p[k] != 0.0f) return false;
-  return true;
+  unsigned m = 0;
+  for (int k = 0; k < 8; ++k) m |= (p[k] != 0.0f ? 1u : 0u) << k;
+  return m;
 #endif
 }
-inline bool NonePositive8(const float* p) {
+inline unsigned PositiveMask8(const float* p) {
 #ifdef THREEDRO_HAVE_AVX2_KERNELS
   const __m128 z = _mm_setzero_ps();
   const __m128 a = _mm_cmpgt_ps(_mm_loadu_ps(p), z), b = _mm_cmpgt_ps(_mm_loadu_ps(p + 4), z);
-  return _mm_movemask_ps(_mm_or_ps(a, b)) == 0;
+  return static_cast<unsigned>(_mm_movemask_ps(a) | _mm_movemask_ps(b) << 4);
 #else
-  for (int k = 0; k < 8; ++k)
-    if (p[k] > 0.0f) return false;
-  return true;
+  unsigned m = 0;
+  for (int k = 0; k < 8; ++k) m |= (p[k] > 0.0f ? 1u : 0u) << k;
+  return m;
 #endif
+}
+
+// Calls fn(j) for every j in [begin, end) (ascending) whose bit mask8(x + j') marks it, where
+// mask8 tests 8 floats at a time; the tail shorter than 8 is tested with `scalar`.
+template <class Mask8, class Scalar, class Fn>
+inline void ForEachMarked(const float* x, int begin, int end, Mask8 mask8, Scalar scalar, Fn fn) {
+  int j = begin;
+  for (; j + 8 <= end; j += 8) {
+    for (unsigned bits = mask8(x + j); bits != 0; bits &= bits - 1) fn(j + __builtin_ctz(bits));
+  }
+  for (; j < end; ++j) {
+    if (scalar(x[j])) fn(j);
+  }
 }
 
 }  // namespace threedro::factors
