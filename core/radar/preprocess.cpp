@@ -68,12 +68,19 @@ float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float*
   return CorrelateRows(&s, &k, 1, static_cast<int>(kernel.size()), n, y);
 }
 
-void NormalizeByMax(float* row, int n, float mx) {
+// Divides by the row maximum (all 0 when it is not positive); with `copy`, also stores the row
+// there.
+void NormalizeByMax(float* row, int n, float mx, float* copy = nullptr) {
   if (!(mx > 0.0f)) {
     std::fill(row, row + n, 0.0f);
+    if (copy != nullptr) std::fill(copy, copy + n, 0.0f);
     return;
   }
-  ScaleRow(row, n, 1.0f / mx);
+  if (copy != nullptr) {
+    ScaleRowAndCopy(row, n, 1.0f / mx, copy);
+  } else {
+    ScaleRow(row, n, 1.0f / mx);
+  }
 }
 
 }  // namespace
@@ -327,8 +334,14 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
           ZeroRow(row, begin);
           ZeroRow(row + end, cols - end);
           float* r = row + begin;
+          // The rows of the scan's own chirp are also the registered image: stored there by the
+          // last pass instead of copied after it.
+          const bool own = (i % 2 == up_parity) == (which == 0);
+          float* image_row = own ? out.image.row(i).data() : nullptr;
+          float* copy = own ? image_row + begin : nullptr;
           if (edge) {
             std::fill(r, r + n, 0.0f);
+            if (own) std::fill(copy, copy + n, 0.0f);
           } else {
             gp.InterpolateRow(chirp[which], i, r);
             const RowMoments m = ComputeRowMoments(r, n);
@@ -336,17 +349,20 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
             if (h == 0) {
               SubtractClampRow(r, n, threshold, r);
               NormalizeRowMax(r, 0, n);
+              if (own) std::copy(r, r + n, copy);
             } else {
               ThresholdIntoPadded(r, n, threshold, h, padded.data());
-              NormalizeByMax(r, n, BlurPadded(padded.data(), n, blur, r));
+              NormalizeByMax(r, n, BlurPadded(padded.data(), n, blur, r), copy);
             }
             std::fill(r, r + hb, 0.0f);
             std::fill(r + n - hb, r + n, 0.0f);
+            if (own) {
+              std::fill(copy, copy + hb, 0.0f);
+              std::fill(copy + n - hb, copy + n, 0.0f);
+            }
           }
-          if ((i % 2 == up_parity) == (which == 0)) {
-            float* image_row = out.image.row(i).data();
+          if (own) {
             ZeroRow(image_row, begin);
-            std::copy(r, r + n, image_row + begin);
             ZeroRow(image_row + end, cols - end);
           }
         }

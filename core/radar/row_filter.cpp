@@ -196,4 +196,9 @@ void ScaleRow(float* x, int n, float scale) {
   for (int c = 0; c < n; ++c) x[c] *= scale;
 }
 
+THREEDRO_KERNEL_CLONES
+void ScaleRowAndCopy(float* x, int n, float scale, float* copy) {
+  for (int c = 0; c < n; ++c) copy[c] = x[c] *= scale;
+}
+
 }  // namespace threedro::core

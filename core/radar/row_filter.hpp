@@ -42,5 +42,7 @@ void ZeroRow(float* x, int n);
 
 // x[c] *= scale for c in [0, n).
 void ScaleRow(float* x, int n, float scale);
+// The same, also storing the scaled row into copy[0, n) (the registered image's row).
+void ScaleRowAndCopy(float* x, int n, float scale, float* copy);
 
 }  // namespace threedro::core
