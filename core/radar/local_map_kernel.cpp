@@ -64,6 +64,13 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
   const double last_bin = g.bins - 1;
   const V4f zf = {};
   V4f mx4 = zf;
+  // Slopes of the rays (y per x), for the columns between them on each grid row: computed once
+  // instead of a division per row and ray. Rounding moves those bounds by far less than the one
+  // cell of slack they keep (the exact side tests decide), so the cells are the same.
+  const bool a_pos = ra.ux > 1e-9, a_neg = ra.ux < -1e-9;
+  const bool b_pos = rb.ux > 1e-9, b_neg = rb.ux < -1e-9;
+  const double slope_a = a_pos || a_neg ? ra.uy / ra.ux : 0.0;
+  const double slope_b = b_pos || b_neg ? rb.uy / rb.ux : 0.0;
   for (int r = g.row_first; r <= g.row_last; ++r) {
     float* out = g.grid + static_cast<size_t>(r) * g.cols;
     const double x = g.origin_x_m + r * res;
@@ -71,16 +78,16 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
     // Columns between the two rays on this grid row (one cell of slack; the exact side tests
     // below decide).
     double ylo = -1e300, yhi = 1e300;
-    if (ra.ux > 1e-9) ylo = std::max(ylo, ra.py + ra.uy * ex / ra.ux);
-    if (ra.ux < -1e-9) yhi = std::min(yhi, ra.py + ra.uy * ex / ra.ux);
-    if (rb.ux > 1e-9) yhi = std::min(yhi, rb.py + rb.uy * fx / rb.ux);
-    if (rb.ux < -1e-9) ylo = std::max(ylo, rb.py + rb.uy * fx / rb.ux);
+    if (a_pos) ylo = std::max(ylo, ra.py + slope_a * ex);
+    if (a_neg) yhi = std::min(yhi, ra.py + slope_a * ex);
+    if (b_pos) yhi = std::min(yhi, rb.py + slope_b * fx);
+    if (b_neg) ylo = std::max(ylo, rb.py + slope_b * fx);
     int c_first = g.col_first, c_last = g.col_last;
     if (ylo > -1e299) {
-      c_first = std::max(c_first, static_cast<int>(std::floor((ylo - g.origin_y_m) / res)) - 1);
+      c_first = std::max(c_first, static_cast<int>(std::floor((ylo - g.origin_y_m) * inv_res)) - 1);
     }
     if (yhi < 1e299) {
-      c_last = std::min(c_last, static_cast<int>(std::ceil((yhi - g.origin_y_m) / res)) + 1);
+      c_last = std::min(c_last, static_cast<int>(std::ceil((yhi - g.origin_y_m) * inv_res)) + 1);
     }
     if (c_first > c_last) continue;
     // Per-row terms of the per-cell expressions (each the same product the cell loop formed).
