@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <future>
+#include <exception>
 #include <optional>
 
 #include "core/error.hpp"
 #include "core/radar/preprocess.hpp"
+#include "factors/worker_thread.hpp"
 
 namespace threedro::solvers {
 
@@ -48,6 +49,11 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
     ~Detach() { dro->SetSharedLoop(nullptr); }
   } detach{dro};
   if (options.prefetch) dro->SetSharedLoop(&shared);
+  // One worker for the whole run (not a thread per scan): its thread_local decode and
+  // preprocessing buffers then live from scan to scan instead of being allocated and faulted in
+  // again for every scan.
+  std::optional<factors::WorkerThread> worker;
+  if (options.prefetch) worker.emplace();
   auto t = Clock::now();
   cur.scan = stream.Next();
   if (options.prefetch && cur.scan) dro->PrepareAhead(cur.scan->scan, &cur.prepared);
@@ -76,26 +82,38 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
     prev_first_us = scan.azimuth_times_us.front();
     if (before_process) before_process({cur.scan->index, &scan, cur.wait_s});
     if (options.prefetch) {
-      std::future<void> work = std::async(std::launch::async, [&] {
-        struct Help {  // also when the work below throws: Stop() is always consumed
-          core::SharedLoop& loop;
-          ~Help() { loop.HelpUntilStopped(); }
-        } help{shared};
-        if (!ahead.scan) return;
-        dro->PrepareAhead(ahead.scan->scan, &ahead.prepared);
-        after.scan = stream.Next();
-      });
-      {
-        // Destroyed before the future, whose destructor waits for the worker should Process throw.
-        struct StopHelp {
-          core::SharedLoop& loop;
-          ~StopHelp() { loop.Stop(); }
-        } stop{shared};
-        dro->Process(scan, &cur.prepared, imu);
-      }
+      std::exception_ptr ahead_error;
+      auto job = [&] {
+        try {
+          if (ahead.scan) {
+            dro->PrepareAhead(ahead.scan->scan, &ahead.prepared);
+            after.scan = stream.Next();
+          }
+        } catch (...) {
+          ahead_error = std::current_exception();
+        }
+        shared.HelpUntilStopped();  // until this scan's Process is done
+      };
+      // Ends the help and waits for the job, also when Process throws (the job refers to this
+      // frame).
+      struct Join {
+        core::SharedLoop& loop;
+        factors::WorkerThread& thread;
+        bool done = false;
+        void operator()() {
+          if (done) return;
+          done = true;
+          loop.Stop();
+          thread.Wait();
+        }
+        ~Join() { (*this)(); }
+      } join{shared, *worker};
+      worker->Run(&job);
+      dro->Process(scan, &cur.prepared, imu);
       t = Clock::now();
-      work.get();
+      join();
       ahead.wait_s = seconds(t);  // on the critical path before ahead is processed
+      if (ahead_error) std::rethrow_exception(ahead_error);
     } else {
       dro->Process(scan, imu);
       if (ahead.scan) {
