@@ -11,6 +11,10 @@
 
 #include "apps/command.hpp"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace threedro::apps {
 
 std::vector<Command>& Commands() {
@@ -60,6 +64,13 @@ void PrintCommandHelp(const Command& c) {
 
 int main(int argc, char** argv) {
   using threedro::apps::Commands;
+#if defined(__GLIBC__)
+  // One malloc arena for the whole process. With --threads 2 the look-ahead worker allocates the
+  // next scan's buffers that the main thread frees, and a second arena kept ~43 MB of freed
+  // blocks resident (peak RSS 402 -> 358 MB on 240 scans of 400 x 6848, same speed: the threads
+  // allocate a few large blocks per scan, so they rarely meet at the lock). docs/performance.md.
+  mallopt(M_ARENA_MAX, 1);
+#endif
   FLAGS_logtostderr = true;
   FLAGS_colorlogtostderr = false;
   google::InitGoogleLogging(argv[0]);

@@ -157,7 +157,7 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   std::vector<ScanResult> results;
   dro.SetCallback([&](const ScanResult& r) {
     results.push_back(r);
-    results.back().yaw_rates.clear();  // not needed here; keeps memory flat
+    std::vector<core::YawRateSample>().swap(results.back().yaw_rates);  // not needed here
   });
 
   SequenceRunOptions feed;

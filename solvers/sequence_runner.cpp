@@ -55,15 +55,32 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
   std::optional<factors::WorkerThread> worker;
   if (options.prefetch) worker.emplace();
   auto t = Clock::now();
-  cur.scan = stream.Next();
-  if (options.prefetch && cur.scan) dro->PrepareAhead(cur.scan->scan, &cur.prepared);
-  cur.wait_s = seconds(t);
-  report_skipped();
-  if (cur.scan) {
-    t = Clock::now();
-    ahead.scan = stream.Next();
-    ahead.wait_s = seconds(t);
+  {
+    // The first two scans too are read on the worker: the decode and preprocessing buffers then
+    // exist on one thread only (they are thread_local, ~10 MB).
+    std::exception_ptr error;
+    auto first_two = [&] {
+      try {
+        cur.scan = stream.Next();
+        if (options.prefetch && cur.scan) dro->PrepareAhead(cur.scan->scan, &cur.prepared);
+        cur.wait_s = seconds(t);
+        if (cur.scan) {
+          const auto t1 = Clock::now();
+          ahead.scan = stream.Next();
+          ahead.wait_s = seconds(t1);
+        }
+      } catch (...) {
+        error = std::current_exception();
+      }
+    };
+    if (worker) {
+      worker->Run(&first_two);
+      worker->Wait();
+    } else {
+      first_two();
+    }
     report_skipped();
+    if (error) std::rethrow_exception(error);
   }
   core::Time_us prev_first_us = 0;
   bool first = true;

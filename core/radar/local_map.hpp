@@ -105,7 +105,7 @@ class LocalMap {
   // The grids are windows into buffers kSlackCells larger on every side, zero outside the window:
   // a recentre moves the window and zeroes the strips that leave it, and copies the grids only
   // when the window would leave its buffer (docs/performance.md).
-  static constexpr int kSlackCells = 256;
+  static constexpr int kSlackCells = 128;
   cv::Mat raw_buffer_, blurred_buffer_;
   int window_row_ = kSlackCells, window_col_ = kSlackCells;  // window's corner in the buffers
   cv::Mat raw_, blurred_;
