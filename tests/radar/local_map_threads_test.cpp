@@ -11,7 +11,15 @@
 namespace threedro::core {
 namespace {
 
-// Four updates of a moving, turning scan (3 m per step: recentres) into each map.
+// Four updates of a moving, turning scan (3 m per step, beyond the margin: recentres) into each
+// map.
+LocalMapConfig SmallMapConfig() {
+  LocalMapConfig c;
+  c.max_range_m = 60.0;
+  c.recentre_margin_m = 2.0;
+  return c;
+}
+
 void UpdateMaps(const std::vector<LocalMap*>& maps) {
   constexpr int kRows = 400, kBins = 1500;
   MatrixXfRow image = MatrixXfRow::Zero(kRows, kBins);
@@ -35,9 +43,7 @@ void UpdateMaps(const std::vector<LocalMap*>& maps) {
 }
 
 TEST(LocalMapThreads, SharedLoopWithAHelperGivesTheOneThreadGrid) {
-  LocalMapConfig c;
-  c.max_range_m = 60.0;
-  c.recentre_margin_m = 2.0;
+  const LocalMapConfig c = SmallMapConfig();
   LocalMap one(c), shared(c);
   SharedLoop loop;
   shared.SetSharedLoop(&loop);
@@ -50,7 +56,7 @@ TEST(LocalMapThreads, SharedLoopWithAHelperGivesTheOneThreadGrid) {
   EXPECT_EQ(cv::norm(one.raw(), shared.raw(), cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(one.blurred(), shared.blurred(), cv::NORM_INF), 0.0);
   EXPECT_EQ(one.scale(), shared.scale());
-  // Without a helper (the loop's caller runs every chunk) and after unsetting the loop: the same.
+  // Without a helper (the loop's caller runs every chunk): the same.
   LocalMap alone(c);
   alone.SetSharedLoop(&loop);
   UpdateMaps({&alone});
@@ -59,33 +65,11 @@ TEST(LocalMapThreads, SharedLoopWithAHelperGivesTheOneThreadGrid) {
 }
 
 TEST(LocalMapThreads, SameGridAsOneThreadThroughUpdatesAndRecentres) {
-  constexpr int kRows = 400, kBins = 1500;
-  MatrixXfRow image = MatrixXfRow::Zero(kRows, kBins);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  for (int k = 0; k < 3000; ++k) image(rng() % kRows, rng() % kBins) = u(rng);
-  LocalMapConfig c;
-  c.max_range_m = 60.0;
-  c.recentre_margin_m = 2.0;
+  const LocalMapConfig c = SmallMapConfig();
   LocalMapConfig c2 = c;
   c2.threads = 2;
   LocalMap one(c), two(c2);
-  for (int step = 0; step < 4; ++step) {
-    PlacedScan s;
-    s.image = &image;
-    s.resolution_m = 0.0438;
-    s.azimuth0_rad = 0.01 * step;
-    for (int i = 0; i < kRows; ++i) {
-      // Moving and turning during the scan; 3 m (beyond the margin: a recentre) per step.
-      Pose2 T;
-      T.yaw_rad = 0.1 * step + 1e-4 * i;
-      T.r_m = Eigen::Vector2d(3.0 * step + 0.002 * i, -1.5 * step);
-      s.T_world_sensor.push_back(T);
-    }
-    s.range_shift_m.assign(kRows, 0.2);
-    one.Update(s, s.T_world_sensor[kRows / 2]);
-    two.Update(s, s.T_world_sensor[kRows / 2]);
-  }
+  UpdateMaps({&one, &two});
   ASSERT_EQ(one.origin_m(), two.origin_m());
   EXPECT_EQ(cv::norm(one.raw(), two.raw(), cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(one.blurred(), two.blurred(), cv::NORM_INF), 0.0);
