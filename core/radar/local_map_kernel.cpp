@@ -51,8 +51,7 @@ __attribute__((always_inline)) inline void Interpolate(const float* row, const V
 
 }  // namespace
 
-THREEDRO_KERNEL_CLONES
-float SampleGapRun(const GapRunArgs& g, float raw_max) {
+THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max), (g, raw_max)) {
   if (g.bins < 2) return raw_max;  // no bin pair to interpolate: every sample is 0
   const MapRay& ra = g.a;
   const MapRay& rb = g.b;
@@ -207,8 +206,8 @@ float SampleGapRun(const GapRunArgs& g, float raw_max) {
   return raw_max;
 }
 
-THREEDRO_KERNEL_CLONES
-void AppendPositiveRuns(const float* x, int n, std::vector<BinRun>* runs) {
+THREEDRO_RADAR_KERNEL(void, AppendPositiveRuns, (const float* x, int n, std::vector<BinRun>* runs),
+                      (x, n, runs)) {
   // 64 bins at a time as a bit mask (bit set: not <= 0, as the scalar test), runs found with
   // bit scans: no branch per bin.
   const __m128 zero = _mm_setzero_ps();
@@ -258,9 +257,10 @@ __attribute__((always_inline)) inline void Horizontal8(const float* p, float k0,
 
 }  // namespace
 
-THREEDRO_KERNEL_CLONES
-float BlurRowSpan(const float* up, const float* mid, const float* dn, float* out, int c0, int c1,
-                  float k0, float k1, float mx) {
+THREEDRO_RADAR_KERNEL(float, BlurRowSpan,
+                      (const float* up, const float* mid, const float* dn, float* out, int c0,
+                       int c1, float k0, float k1, float mx),
+                      (up, mid, dn, out, c0, c1, k0, k1, mx)) {
   const V8f zero = {};
   V8f mx8 = zero + mx;
   int c = c0;

@@ -2,8 +2,9 @@
 // two rows into the grid. Written for speed with the exact floating-point operations of the plain
 // per-cell loop it replaces (the same expressions in the same order, no FMA, no reassociation;
 // lanes only evaluate neighbouring cells side by side), so the grid is bit-identical on every
-// instruction set. On x86-64 Linux it is compiled twice (AVX2 and baseline SSE2) and the faster
-// build is chosen when loaded. docs/conventions.md, "Local map update", has the geometry.
+// instruction set. On x86-64 it is compiled twice (AVX2 and baseline SSE2) and each call takes the
+// AVX2 build where the CPU has it (kernel_clones.hpp). docs/conventions.md, "Local map update", has
+// the geometry.
 #pragma once
 
 #include <vector>

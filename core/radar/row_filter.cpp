@@ -93,16 +93,16 @@ __attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const
 
 }  // namespace
 
-THREEDRO_KERNEL_CLONES
-float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
-                    int width, float* out) {
+THREEDRO_RADAR_KERNEL(float, CorrelateRows,
+                      (const float* const* src, const float* const* weights, int num_src, int taps,
+                       int width, float* out),
+                      (src, weights, num_src, taps, width, out)) {
   // 9 taps: the default GP stencil (2 * 4 + 1 bins) and the default range blur.
   if (taps == 9) return CorrelateRowsImpl<9>(src, weights, num_src, taps, width, out);
   return CorrelateRowsImpl<0>(src, weights, num_src, taps, width, out);
 }
 
-THREEDRO_KERNEL_CLONES
-RowMoments ComputeRowMoments(const float* x, int n) {
+THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x, n)) {
   const double shift = x[0];
   V4d s = {}, q = {};
   int c = 0;
@@ -129,8 +129,7 @@ RowMoments ComputeRowMoments(const float* x, int n) {
   return m;
 }
 
-THREEDRO_KERNEL_CLONES
-double SumRow(const float* x, int n) {
+THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {
   V4d lo = {}, hi = {};
   int c = 0;
   for (; c + 8 <= n; c += 8) {
@@ -145,8 +144,7 @@ double SumRow(const float* x, int n) {
   return s0 + lo[1] + lo[2] + lo[3] + hi[0] + hi[1] + hi[2] + hi[3];
 }
 
-THREEDRO_KERNEL_CLONES
-bool AllFinite(const float* x, int n) {
+THREEDRO_RADAR_KERNEL(bool, AllFinite, (const float* x, int n), (x, n)) {
   // A float is NaN or infinite exactly when its exponent bits are all ones.
   constexpr std::uint32_t kExponent = 0x7f800000u;
   V8u bad = {};
@@ -166,8 +164,8 @@ bool AllFinite(const float* x, int n) {
   return any == 0;
 }
 
-THREEDRO_KERNEL_CLONES
-void SubtractClampRow(const float* x, int n, float threshold, float* y) {
+THREEDRO_RADAR_KERNEL(void, SubtractClampRow, (const float* x, int n, float threshold, float* y),
+                      (x, n, threshold, y)) {
   const V8f zero = {};
   int c = 0;
   for (; c + kLanes <= n; c += kLanes) {
@@ -180,8 +178,7 @@ void SubtractClampRow(const float* x, int n, float threshold, float* y) {
   for (; c < n; ++c) y[c] = std::max(x[c] - threshold, 0.0f);
 }
 
-THREEDRO_KERNEL_CLONES
-void ZeroRow(float* x, int n) {
+THREEDRO_RADAR_KERNEL(void, ZeroRow, (float* x, int n), (x, n)) {
   std::uint32_t any = 0;  // an integer OR reduction, which the compiler vectorises
   for (int c = 0; c < n; ++c) {
     std::uint32_t b;
@@ -191,13 +188,12 @@ void ZeroRow(float* x, int n) {
   if (any != 0) std::fill(x, x + n, 0.0f);
 }
 
-THREEDRO_KERNEL_CLONES
-void ScaleRow(float* x, int n, float scale) {
+THREEDRO_RADAR_KERNEL(void, ScaleRow, (float* x, int n, float scale), (x, n, scale)) {
   for (int c = 0; c < n; ++c) x[c] *= scale;
 }
 
-THREEDRO_KERNEL_CLONES
-void ScaleRowAndCopy(float* x, int n, float scale, float* copy) {
+THREEDRO_RADAR_KERNEL(void, ScaleRowAndCopy, (float* x, int n, float scale, float* copy),
+                      (x, n, scale, copy)) {
   for (int c = 0; c < n; ++c) copy[c] = x[c] *= scale;
 }
 

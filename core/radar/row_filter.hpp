@@ -3,7 +3,7 @@
 // every output element is accumulated in the same sequence of IEEE float/double operations, so
 // results are bit-identical to the scalar reference on every instruction set (no FMA, no
 // reassociation; lanes only run different elements side by side). On x86-64 Linux each kernel
-// is compiled twice (AVX2 and baseline SSE2) and the faster one is chosen when loaded.
+// is compiled twice (AVX2 and baseline SSE2); a call takes the AVX2 build where the CPU has it.
 #pragma once
 
 namespace threedro::core {

@@ -6,6 +6,7 @@
 #include <random>
 #include <thread>
 
+#include "core/radar/kernel_clones.hpp"
 #include "core/radar/local_map.hpp"
 
 namespace threedro::core {
@@ -62,6 +63,23 @@ TEST(LocalMapThreads, SharedLoopWithAHelperGivesTheOneThreadGrid) {
   UpdateMaps({&alone});
   EXPECT_EQ(cv::norm(one.raw(), alone.raw(), cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(one.blurred(), alone.blurred(), cv::NORM_INF), 0.0);
+}
+
+// The baseline (non-AVX2) builds of the map kernels give the same grid as the AVX2 ones.
+TEST(LocalMapThreads, BaselineKernelBuildsGiveTheSameGrid) {
+  struct Restore {
+    bool was = kernel::Avx2Flag().load();
+    ~Restore() { kernel::Avx2Flag().store(was); }
+  } restore;
+  const LocalMapConfig c = SmallMapConfig();
+  LocalMap fast(c), baseline(c);
+  UpdateMaps({&fast});
+  kernel::Avx2Flag().store(false);
+  UpdateMaps({&baseline});
+  EXPECT_GT(cv::norm(fast.raw(), cv::NORM_INF), 0.1);
+  EXPECT_EQ(cv::norm(fast.raw(), baseline.raw(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(fast.blurred(), baseline.blurred(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(fast.scale(), baseline.scale());
 }
 
 TEST(LocalMapThreads, SameGridAsOneThreadThroughUpdatesAndRecentres) {

@@ -12,6 +12,7 @@
 
 #include "core/io/radar_png.hpp"
 #include "core/radar/gp_interpolation.hpp"
+#include "core/radar/kernel_clones.hpp"
 #include "core/radar/preprocess.hpp"
 #include "test_support.hpp"
 
@@ -309,6 +310,29 @@ TEST(PreprocessReference, RowBuildingBlocksBitIdentical) {
     NormalizeRowMax(a.data(), 3, 3 + n);
     reference::NormalizeRowMax(b.data(), 3, 3 + n);
     EXPECT_EQ(a, b) << "normalise n " << n;
+  }
+}
+
+// The baseline (non-AVX2) builds of the row kernels give the same bits as the reference too
+// (on a CPU without AVX2 they are the only ones; here the switch forces them).
+TEST(PreprocessReference, BaselineKernelBuildsBitIdentical) {
+  struct Restore {
+    bool was = kernel::Avx2Flag().load();
+    ~Restore() { kernel::Avx2Flag().store(was); }
+  } restore;
+  for (bool avx2 : {false, true}) {
+    kernel::Avx2Flag().store(avx2 && restore.was);
+    for (bool doppler : {true, false}) {
+      const RadarScan s = NoisyScan(83, 1811, doppler, true, true, 9);
+      PreprocessConfig config;
+      config.max_range_m = 70.0;
+      const PreprocessedScan want = reference::Preprocess(s, config);
+      const PreprocessedScan got = Preprocess(s, config);
+      EXPECT_TRUE(BitEqual(got.image, want.image)) << "avx2 " << avx2 << " doppler " << doppler;
+      EXPECT_TRUE(BitEqual(got.up, want.up)) << "avx2 " << avx2;
+      EXPECT_TRUE(BitEqual(got.down, want.down)) << "avx2 " << avx2;
+      EXPECT_GT(want.image.maxCoeff(), 0.99f);
+    }
   }
 }
 
