@@ -5,6 +5,8 @@
 
 #include <atomic>
 
+#include "core/radar/kernel_clones.hpp"
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define THREEDRO_HAVE_AVX2_KERNELS 1
 #define THREEDRO_TARGET_AVX2 __attribute__((target("avx2")))
@@ -36,19 +38,9 @@ __attribute__((target("avx2"))) inline void SplitFloatPairs(__m256d pairs, __m25
 
 namespace threedro::factors {
 
-// Whether the pixel kernels take their AVX2 builds: the CPU has AVX2, unless a test switched them
-// off (both builds must give the same bits).
-inline std::atomic<bool>& Avx2KernelsFlag() {
-  static std::atomic<bool> flag([] {
-#ifdef THREEDRO_HAVE_AVX2_KERNELS
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
-#else
-    return false;
-#endif
-  }());
-  return flag;
-}
+// Whether the pixel kernels take their AVX2 builds: the one switch of all of threedro's kernels
+// (the CPU has AVX2, unless a test switched them off; both builds must give the same bits).
+inline std::atomic<bool>& Avx2KernelsFlag() { return core::kernel::Avx2Flag(); }
 inline bool UseAvx2Kernels() { return Avx2KernelsFlag().load(std::memory_order_relaxed); }
 
 }  // namespace threedro::factors

@@ -27,8 +27,9 @@
 
 namespace threedro::core::kernel {
 
-// Whether the radar kernels take their AVX2 builds: the CPU has AVX2, unless a test switched them
-// off (both builds must give the same bits). Always false without the two builds.
+// Whether the kernels (these and the factors' pixel kernels) take their AVX2 builds: the CPU has
+// AVX2, unless a test switched them off (both builds must give the same bits). Always false
+// without the two builds.
 inline std::atomic<bool>& Avx2Flag() {
   static std::atomic<bool> flag([] {
 #ifdef THREEDRO_RADAR_KERNEL_DISPATCH
