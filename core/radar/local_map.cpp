@@ -13,20 +13,28 @@
 namespace threedro::core {
 namespace {
 
-// Zeroes the cells of the n x n window at (r0, c0) of `buf` that a shift by (dr, dc) drops:
-// new(r, c) = old(r + dr, c + dc) keeps old rows [dr, n + dr) and columns [dc, n + dc).
-void ZeroDropped(cv::Mat* buf, int r0, int c0, int n, int dr, int dc) {
+// Zeroes the cells of the square grid m (a window of its buffer) that a shift by (dr, dc) drops,
+// new(r, c) = old(r + dr, c + dc) keeping old rows [dr, n + dr) and columns [dc, n + dc), and
+// returns the largest of them (-1 when none is dropped).
+float TakeDropped(cv::Mat* m, int dr, int dc) {
+  const int n = m->rows;
   const int keep_r0 = std::clamp(dr, 0, n), keep_r1 = std::clamp(n + dr, 0, n);
   const int keep_c0 = std::clamp(dc, 0, n), keep_c1 = std::clamp(n + dc, 0, n);
+  float mx = -1.0f;
+  auto take = [&](float* p, int c0, int c1) {
+    for (int c = c0; c < c1; ++c) mx = std::max(mx, p[c]);
+    std::fill(p + c0, p + c1, 0.0f);
+  };
   for (int r = 0; r < n; ++r) {
-    float* row = buf->ptr<float>(r0 + r) + c0;
+    float* row = m->ptr<float>(r);
     if (r < keep_r0 || r >= keep_r1 || keep_c0 >= keep_c1) {
-      std::fill(row, row + n, 0.0f);
+      take(row, 0, n);
     } else {
-      std::fill(row, row + keep_c0, 0.0f);
-      std::fill(row + keep_c1, row + n, 0.0f);
+      take(row, 0, keep_c0);
+      take(row, keep_c1, n);
     }
   }
+  return mx;
 }
 
 // Copies the n x n block with its corner at (src_r, src_c) of `buf` (cells outside the buffer read
@@ -87,25 +95,6 @@ void ForBlocks(const std::vector<Key>& keys, int threads, Body body, float* max)
   for (float m : maxima) *max = std::max(*max, m);
 }
 
-// Largest value among the cells a shift by (dr, dc) drops (-1 when none is dropped).
-float DroppedMax(const cv::Mat& m, int dr, int dc) {
-  const int n = m.rows;
-  float mx = -1.0f;
-  auto rows = [&](int r0, int r1, int c0, int c1) {
-    for (int r = std::max(0, r0); r < std::min(n, r1); ++r) {
-      const float* p = m.ptr<float>(r);
-      for (int c = std::max(0, c0); c < std::min(n, c1); ++c) mx = std::max(mx, p[c]);
-    }
-  };
-  // new(r, c) = old(r + dr, c + dc): old rows outside [dr, n + dr) and columns outside
-  // [dc, n + dc) are dropped.
-  if (dr > 0) rows(0, dr, 0, n);
-  if (dr < 0) rows(n + dr, n, 0, n);
-  if (dc > 0) rows(0, n, 0, dc);
-  if (dc < 0) rows(0, n, n + dc, n);
-  return mx;
-}
-
 }  // namespace
 
 LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
@@ -148,18 +137,14 @@ bool LocalMap::Recentre(const Eigen::Vector2d& p) {
   if (std::max(std::abs(off.x()), std::abs(off.y())) <= config_.recentre_margin_m) return false;
   const int dr = static_cast<int>(std::lround((new_ox - origin_x_m_) / res));
   const int dc = static_cast<int>(std::lround((new_oy - origin_y_m_) / res));
-  // The maxima only need a full recount when a cell holding one leaves the grid.
-  if (DroppedMax(raw_, dr, dc) >= raw_max_stored_ ||
-      DroppedMax(blurred_, dr, dc) >= blur_max_stored_) {
-    maxima_valid_ = false;
-  }
-  // new(r, c) = old(r + dr, c + dc): the window moves by (dr, dc) in its buffers. The cells it
-  // drops are zeroed; those it takes in are zero already. Only when it would leave the buffers
-  // is it copied back to their centre (every kSlackCells / shift recentres).
+  // The window moves by (dr, dc) in its buffers: the cells it drops are zeroed (those it takes in
+  // are zero already), and the maxima need a full recount only when a cell holding one is dropped.
+  const float raw_dropped = TakeDropped(&raw_, dr, dc);
+  const float blur_dropped = TakeDropped(&blurred_, dr, dc);
+  if (raw_dropped >= raw_max_stored_ || blur_dropped >= blur_max_stored_) maxima_valid_ = false;
+  // Only when the window would leave the buffers is it copied back to their centre (every
+  // kSlackCells / shift recentres).
   const int n = raw_.rows;
-  for (cv::Mat* buf : {&raw_buffer_, &blurred_buffer_}) {
-    ZeroDropped(buf, window_row_, window_col_, n, dr, dc);
-  }
   int to_r = window_row_ + dr, to_c = window_col_ + dc;
   const int last = raw_buffer_.rows - n;
   if (to_r < 0 || to_r > last || to_c < 0 || to_c > last) {
