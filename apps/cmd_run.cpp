@@ -115,7 +115,8 @@ int RunDro() {
   int degraded = 0;
   core::Pose2 T_world_0;
   log << "# threedro run " << seq.name() << "\n# scan_us,vx_mps,vy_mps,yaw_rate_radps,iterations,"
-      << "final_cost,degraded,direct_pixels,doppler_pixels,preprocess_s,setup_s,solve_s,map_s,"
+      << "evaluations,final_cost,degraded,direct_pixels,doppler_pixels,preprocess_s,setup_s,solve_"
+         "s,map_s,"
       << "termination\n";
   dro.SetCallback([&](const solvers::ScanResult& r) {
     velocities.push_back(solvers::VelocityRecordOf(r));
@@ -127,10 +128,10 @@ int RunDro() {
     total.solve_s += r.times.solve_s;
     total.map_s += r.times.map_s;
     log << r.stamp_us << "," << r.v_mps.x() << "," << r.v_mps.y() << "," << r.yaw_rate_radps << ","
-        << r.solve.iterations << "," << r.solve.final_cost << "," << r.degraded << ","
-        << r.num_direct_pixels << "," << r.num_doppler_pixels << "," << r.times.preprocess_s << ","
-        << r.times.setup_s << "," << r.times.solve_s << "," << r.times.map_s << ",\""
-        << r.solve.termination << "\"\n";
+        << r.solve.iterations << "," << r.solve.evaluations << "," << r.solve.final_cost << ","
+        << r.degraded << "," << r.num_direct_pixels << "," << r.num_doppler_pixels << ","
+        << r.times.preprocess_s << "," << r.times.setup_s << "," << r.times.solve_s << ","
+        << r.times.map_s << ",\"" << r.solve.termination << "\"\n";
     if (display) show(r);
   });
 
