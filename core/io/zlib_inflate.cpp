@@ -13,26 +13,41 @@ namespace threedro::core {
 namespace {
 
 // ----- decoding tables ------------------------------------------------------------------------
-// One 32-bit entry per table slot:
-//   bits 0-7    length in bits of the code (or, for a double literal, of both codes)
-//   bits 8-23   literal byte(s) (the first in bits 8-15), base length/distance, sub-table offset
-//   bits 24-31  kind: 1 or 2 for one or two literals (so that a literal is e < 3 << 24 and the
-//               output advances by e >> 24), else one of the flags below, with the extra-bit
-//               count (length/distance) or the sub-table index bits in bits 24-27
-constexpr std::uint32_t kLiteralLimit = 3u << 24;
-constexpr std::uint32_t kBase = 0x10u << 24;  // a length (lit/len table) or a distance
-constexpr std::uint32_t kEnd = 0x20u << 24;   // end of block
+// The literal/length table has one 32-bit entry per slot, in two forms:
+//   literal (one, two or three literals whose codes together fit in the root bits):
+//     bits 0-5    length in bits of the codes
+//     bits 6-29   the literal bytes, the first in bits 6-13
+//     bits 30-31  how many (1-3), so that a literal entry is e >= 1 << 30
+//   anything else (e < 1 << 30, bits 0-5 zero: the fast loop's literal steps treat such an entry
+//   as "write nothing, consume nothing", see FastRounds):
+//     bits 6-9    length in bits of the code
+//     bits 10-13  extra-bit count (a length) or the sub-table index bits (a link)
+//     bits 14-16  kind: a length, end of block, a link to a sub-table; none: invalid
+//     bits 17-29  base length or sub-table offset
+// The distance and code-length tables keep a simpler form:
+//   bits 0-7    length in bits of the code
+//   bits 8-23   code-length symbol, base distance or sub-table offset
+//   bits 24-31  kind (one of the flags below, or 1 for a code-length symbol), with the extra-bit
+//               count or the sub-table index bits in bits 24-27
+constexpr std::uint32_t kLitOne = 1u << 30;
+constexpr std::uint32_t kLenKind = 1u << 14;
+constexpr std::uint32_t kEndKind = 1u << 15;
+constexpr std::uint32_t kLinkKind = 1u << 16;
+inline bool IsLit(std::uint32_t e) { return e >= kLitOne; }
+inline std::uint32_t LitBits(std::uint32_t e) { return e & 63; }
+inline std::uint32_t OtherBits(std::uint32_t e) { return (e >> 6) & 15; }
+inline std::uint32_t OtherExtra(std::uint32_t e) { return (e >> 10) & 15; }
+inline std::uint32_t OtherValue(std::uint32_t e) { return e >> 17; }
+
+constexpr std::uint32_t kSymbol = 1u << 24;   // a code-length symbol
+constexpr std::uint32_t kBase = 0x10u << 24;  // a distance
 constexpr std::uint32_t kLink = 0x40u << 24;  // codes longer than the root bits: go to a sub-table
 constexpr std::uint32_t kInvalid = 0x80u << 24;  // no valid code reaches this slot
 
-inline bool IsLiteral(std::uint32_t e) { return e < kLiteralLimit; }
+inline bool IsSymbol(std::uint32_t e) { return (e >> 24) == 1; }
 inline std::uint32_t CodeBits(std::uint32_t e) { return e & 0xff; }
 inline std::uint32_t Value(std::uint32_t e) { return (e >> 8) & 0xffff; }
 inline std::uint32_t Nibble(std::uint32_t e) { return (e >> 24) & 15; }
-inline std::uint32_t Literal(std::uint32_t symbol) { return (1u << 24) | (symbol << 8); }
-inline std::uint32_t BaseEntry(std::uint32_t base, std::uint32_t extra) {
-  return kBase | (extra << 24) | (base << 8);
-}
 
 constexpr int kMaxCodeBits = 15;
 constexpr int kLitRootBits = 11;  // 8 KiB root table: L1-resident, most codes resolve in one load
@@ -44,6 +59,7 @@ constexpr std::uint32_t kDistMask = (1u << kDistRootBits) - 1;
 constexpr std::size_t kLitTableSize = (1u << kLitRootBits) + 288 * (1u << (15 - kLitRootBits));
 constexpr std::size_t kDistTableSize = (1u << kDistRootBits) + 32 * (1u << (15 - kDistRootBits));
 constexpr std::size_t kCodeLenTableSize = 1u << kCodeLenRootBits;
+static_assert(kLitTableSize < (1u << 13), "sub-table offsets must fit in 13 bits");
 
 // RFC 1951 section 3.2.5.
 constexpr std::uint16_t kLengthBase[29] = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
@@ -62,21 +78,37 @@ constexpr std::uint8_t kCodeLenOrder[19] = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
 
 enum class Alphabet { kLitLen, kDist, kCodeLen };
 
-// The table entry of a symbol, without its code length.
-std::uint32_t SymbolEntry(Alphabet alphabet, int sym) {
+// The table entry of symbol sym with a code of len bits.
+std::uint32_t SymbolEntry(Alphabet alphabet, int sym, std::uint32_t len) {
+  const auto s = static_cast<std::uint32_t>(sym);
   switch (alphabet) {
     case Alphabet::kLitLen:
-      if (sym < 256) return Literal(static_cast<std::uint32_t>(sym));
-      if (sym == 256) return kEnd;
-      if (sym <= 285) return BaseEntry(kLengthBase[sym - 257], kLengthExtra[sym - 257]);
-      return kInvalid;  // 286 and 287 take part in the fixed code but are invalid
+      if (s < 256) return kLitOne | (s << 6) | len;
+      if (s == 256) return kEndKind | (len << 6);
+      if (s <= 285) {
+        return kLenKind | (std::uint32_t{kLengthBase[s - 257]} << 17) |
+               (std::uint32_t{kLengthExtra[s - 257]} << 10) | (len << 6);
+      }
+      return len << 6;  // 286 and 287 take part in the fixed code but are invalid
     case Alphabet::kDist:
-      if (sym < 30) return BaseEntry(kDistBase[sym], kDistExtra[sym]);
-      return kInvalid;  // 30 and 31 likewise
+      if (s < 30) return kBase | (std::uint32_t{kDistExtra[s]} << 24) | (kDistBase[s] << 8) | len;
+      return kInvalid | len;  // 30 and 31 likewise
     case Alphabet::kCodeLen:
-      return Literal(static_cast<std::uint32_t>(sym));
+      return kSymbol | (s << 8) | len;
   }
   return kInvalid;
+}
+
+// The entry of a slot no code reaches.
+std::uint32_t InvalidEntry(Alphabet alphabet) {
+  return alphabet == Alphabet::kLitLen ? 0 : kInvalid;
+}
+
+// The root entry sending codes with this prefix to a sub-table of 2^width entries at offset.
+std::uint32_t LinkEntry(Alphabet alphabet, std::uint32_t width, std::uint32_t offset,
+                        std::uint32_t root_bits) {
+  if (alphabet == Alphabet::kLitLen) return kLinkKind | (offset << 17) | (width << 10);
+  return kLink | (width << 24) | (offset << 8) | root_bits;
 }
 
 constexpr std::uint8_t ReverseByte(std::uint8_t b) {
@@ -115,75 +147,85 @@ void CopyEntries(const std::uint32_t* src, std::uint32_t* dst, std::size_t n) {
   std::memcpy(dst, src, n * sizeof(std::uint32_t));
 }
 
-// Merges two literals into one root slot wherever both codes fit in the root bits. For a
-// literal whose code c1 is len1 bits long, the slots c1 + (j << len1) are those whose next bits
-// j start with the second code; single[j] is that code's entry if it is at most
-// kLitRootBits - len1 bits long. `single` is the root table before pairing (pairs go to table).
-void PairLiterals(const std::uint8_t* lens, const std::uint16_t* sorted, const std::uint32_t* rev,
-                  int num_codes, const std::uint32_t* single, std::uint32_t* table) {
-  // What a slot's second literal adds to the pair entry: its byte (bits 16-23) and its length;
-  // 0xff, which no pair accepts, where the slot does not start with a literal code.
-  std::uint32_t second[1u << kLitRootBits];
-  for (std::uint32_t j = 0; j < (1u << kLitRootBits); ++j) {
-    const std::uint32_t e = single[j];
-    second[j] = IsLiteral(e) ? ((e & 0xff00u) << 8) | CodeBits(e) : 0xffu;
-  }
-  for (int k = 0; k < num_codes; ++k) {
-    const std::uint32_t s1 = sorted[k];
-    const std::uint32_t len1 = lens[s1];
-    if (len1 >= kLitRootBits) break;
-    if (s1 >= 256) continue;
-    const std::uint32_t rest = kLitRootBits - len1;
-    const std::uint32_t first = (2u << 24) | (s1 << 8) | len1;
-    for (std::uint32_t j = 0; j < (1u << rest); ++j) {
-      const std::uint32_t p = second[j];
-      if ((p & 0xff) <= rest) table[rev[k] | (j << len1)] = first + p;
+constexpr std::uint32_t kLitSlots = 1u << kLitRootBits;
+constexpr int kMaxLiteralsPerSlot = 3;
+
+// What literal s adds to an entry as its k-th literal (k = 1, 2): its code bits, one to the
+// count, its byte.
+inline std::uint32_t NextLiteral(std::uint32_t s, int k) {
+  return LitBits(s) + kLitOne + ((s & 0x3fc0u) << (8 * k));
+}
+
+// The literal/length root table from `single` (one symbol per slot): slot i decodes, greedily,
+// up to three literals whose codes all lie in the root bits of i. The literal that follows one
+// of len bits is the one slot i >> len starts with, if its code fits in the bits left.
+void MultiLiteralSlots(const std::uint32_t* single, std::uint32_t* table) {
+  for (std::uint32_t i = 0; i < kLitSlots; ++i) {
+    std::uint32_t e = single[i];
+    if (IsLit(e)) {
+      std::uint32_t used = LitBits(e), index = i >> used;
+      for (int k = 1; k < kMaxLiteralsPerSlot; ++k) {
+        const std::uint32_t s = single[index];
+        if (!IsLit(s) || used + LitBits(s) > kLitRootBits) break;
+        e += NextLiteral(s, k);
+        used += LitBits(s);
+        index >>= LitBits(s);
+      }
     }
+    table[i] = e;
   }
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-#define THREEDRO_PAIR_AVX2 1
-// PairLiterals slot by slot, eight at a time: table[i] = the pair of single[i] and the literal
-// that starts at bit len1 of i (single[i >> len1]) where both fit in the root bits, else
-// single[i]. The second literal's contribution is precomputed per slot as in PairLiterals.
-__attribute__((target("avx2"))) void PairSlotsAvx2(const std::uint32_t* single,
-                                                   std::uint32_t* table) {
-  constexpr int kSlots = 1 << kLitRootBits;
-  alignas(32) std::uint32_t second[kSlots];
-  const __m256i one = _mm256_set1_epi32(1), low = _mm256_set1_epi32(0xff);
-  const __m256i byte1 = _mm256_set1_epi32(0xff00);
-  for (int j = 0; j < kSlots; j += 8) {
-    const __m256i e = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(single + j));
-    const __m256i literal = _mm256_cmpeq_epi32(_mm256_srli_epi32(e, 24), one);
-    const __m256i p =
-        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(e, byte1), 8), _mm256_and_si256(e, low));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(second + j), _mm256_blendv_epi8(low, p, literal));
-  }
+#define THREEDRO_INFLATE_X86 1
+// MultiLiteralSlots eight slots at a time, the following literals by gathers.
+__attribute__((target("avx2"))) void MultiLiteralSlotsAvx2(const std::uint32_t* single,
+                                                           std::uint32_t* table) {
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i limit = _mm256_set1_epi32(kLitRootBits + 1), top = _mm256_set1_epi32(1 << 24);
-  for (int i = 0; i < kSlots; i += 8) {
-    const __m256i e = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(single + i));
-    const __m256i len1 = _mm256_and_si256(e, low);
-    const __m256i index = _mm256_srlv_epi32(_mm256_add_epi32(_mm256_set1_epi32(i), lane), len1);
-    const __m256i p = _mm256_i32gather_epi32(reinterpret_cast<const int*>(second), index, 4);
-    const __m256i fits =
-        _mm256_cmpgt_epi32(limit, _mm256_add_epi32(len1, _mm256_and_si256(p, low)));
-    const __m256i ok = _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_srli_epi32(e, 24), one), fits);
-    const __m256i pair = _mm256_add_epi32(_mm256_add_epi32(e, top), p);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(table + i), _mm256_blendv_epi8(e, pair, ok));
+  const __m256i bits = _mm256_set1_epi32(63), byte = _mm256_set1_epi32(0x3fc0);
+  const __m256i one = _mm256_set1_epi32(static_cast<int>(kLitOne));
+  const __m256i limit = _mm256_set1_epi32(kLitRootBits + 1), zero = _mm256_setzero_si256();
+  const auto base = reinterpret_cast<const int*>(single);
+  for (std::uint32_t i = 0; i < kLitSlots; i += 8) {
+    const __m256i e1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(single + i));
+    const __m256i lit1 = _mm256_cmpgt_epi32(_mm256_srli_epi32(e1, 30), zero);
+    const __m256i len1 = _mm256_and_si256(e1, bits);
+    const __m256i index2 =
+        _mm256_srlv_epi32(_mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), lane), len1);
+    const __m256i e2 = _mm256_i32gather_epi32(base, index2, 4);
+    const __m256i len2 = _mm256_and_si256(e2, bits);
+    const __m256i len12 = _mm256_add_epi32(len1, len2);
+    const __m256i ok2 = _mm256_and_si256(
+        _mm256_and_si256(lit1, _mm256_cmpgt_epi32(_mm256_srli_epi32(e2, 30), zero)),
+        _mm256_cmpgt_epi32(limit, len12));
+    const __m256i pair =
+        _mm256_add_epi32(e1, _mm256_add_epi32(_mm256_add_epi32(len2, one),
+                                              _mm256_slli_epi32(_mm256_and_si256(e2, byte), 8)));
+    const __m256i index3 = _mm256_srlv_epi32(index2, len2);
+    const __m256i e3 = _mm256_i32gather_epi32(base, index3, 4);
+    const __m256i len3 = _mm256_and_si256(e3, bits);
+    const __m256i ok3 =
+        _mm256_and_si256(_mm256_and_si256(ok2, _mm256_cmpgt_epi32(_mm256_srli_epi32(e3, 30), zero)),
+                         _mm256_cmpgt_epi32(limit, _mm256_add_epi32(len12, len3)));
+    const __m256i triple =
+        _mm256_add_epi32(pair, _mm256_add_epi32(_mm256_add_epi32(len3, one),
+                                                _mm256_slli_epi32(_mm256_and_si256(e3, byte), 16)));
+    const __m256i r = _mm256_blendv_epi8(_mm256_blendv_epi8(e1, pair, ok2), triple, ok3);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(table + i), r);
   }
 }
 #endif
+
+bool SimdEnabled() { return InflateSimdFlag().load(std::memory_order_relaxed); }
 
 // Builds the decoding table of the canonical Huffman code with code lengths lens[0, n): a root
 // table indexed by the next root_bits stream bits (DEFLATE sends codes most significant bit
 // first, so the index is the bit-reversed code), and sub-tables for longer codes. Rejects
 // over-subscribed codes, and incomplete ones except where zlib accepts them too (no code at all,
-// or a single one-bit code, for literal/length and distance codes).
+// or a single one-bit code, for literal/length and distance codes). A literal/length root table
+// gets its multi-literal slots (MultiLiteralSlots).
 void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bits,
-                std::uint32_t* table, std::size_t capacity, const char* what,
-                bool pair_literals = false) {
+                std::uint32_t* table, std::size_t capacity, const char* what) {
   int count[kMaxCodeBits + 1] = {0};
   for (int s = 0; s < n; ++s) ++count[lens[s]];
   count[0] = 0;
@@ -212,66 +254,58 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
     code = (code + static_cast<std::uint32_t>(count[len - 1])) << 1;
     next_code[len] = code;
   }
-  std::uint8_t sub_bits[1u << kLitRootBits];
-  if (max_len > root_bits) std::memset(sub_bits, 0, root_size);
   std::uint32_t rev[288];
   for (int k = 0; k < num_codes; ++k) {
     const int len = lens[sorted[k]];
     rev[k] = Reverse(next_code[len]++, len);
-    if (len > root_bits) {
-      std::uint8_t& w = sub_bits[rev[k] & (root_size - 1)];
-      w = std::max<std::uint8_t>(w, static_cast<std::uint8_t>(len - root_bits));
-    }
   }
   // The root table by doubling: after step len, root[0, 2^len) decodes every code of at most len
-  // bits (a code of length l < len repeats every 2^l slots). Slots no such code reaches hold
-  // kInvalid until a longer code's sub-table link replaces them.
-  std::uint32_t single[1u << kLitRootBits];
-  std::uint32_t* const root = pair_literals ? single : table;
-  root[0] = kInvalid;
+  // bits (a code of length l < len repeats every 2^l slots). Slots no such code reaches stay
+  // invalid until a longer code's sub-table link replaces them.
+  const bool multi = alphabet == Alphabet::kLitLen;
+  std::uint32_t single[kLitSlots];
+  std::uint32_t* const root = multi ? single : table;
+  root[0] = InvalidEntry(alphabet);
   int k = 0;
   for (int len = 1; len <= root_bits; ++len) {
     const std::size_t half = std::size_t{1} << (len - 1);
     CopyEntries(root, root + half, half);
     for (; k < num_codes && lens[sorted[k]] == len; ++k) {
-      root[rev[k]] = SymbolEntry(alphabet, sorted[k]) | static_cast<std::uint32_t>(len);
+      root[rev[k]] = SymbolEntry(alphabet, sorted[k], static_cast<std::uint32_t>(len));
     }
   }
-  if (pair_literals) {
-#if defined(THREEDRO_PAIR_AVX2)
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-    if (avx2) {
-      PairSlotsAvx2(single, table);
-    } else
-#endif
-    {
-      CopyEntries(single, table, root_size);
-      PairLiterals(lens, sorted, rev, num_codes, single, table);
-    }
-  }
-  if (max_len <= root_bits) return;
-  // Codes sharing a root prefix are consecutive in canonical order (their left-aligned values
-  // increase), so each prefix gets its sub-table when its first long code comes up.
-  std::size_t next_free = root_size;
-  std::uint32_t prefix = ~0u, sub_offset = 0, width = 0;
-  for (int k = 0; k < num_codes; ++k) {
-    const int s = sorted[k];
-    const int len = lens[s];
-    if (len <= root_bits) continue;
-    const std::uint32_t p = rev[k] & static_cast<std::uint32_t>(root_size - 1);
-    if (p != prefix) {
-      prefix = p;
-      width = sub_bits[p];
-      sub_offset = static_cast<std::uint32_t>(next_free);
+  if (max_len > root_bits) {
+    // Codes sharing a root prefix are consecutive in canonical order (their left-aligned values
+    // increase) and sorted by length, so the last of them sets the prefix's sub-table width.
+    std::size_t next_free = root_size;
+    const std::uint32_t mask = static_cast<std::uint32_t>(root_size - 1);
+    for (; k < num_codes;) {
+      const std::uint32_t p = rev[k] & mask;
+      int last = k;
+      while (last + 1 < num_codes && (rev[last + 1] & mask) == p) ++last;
+      const std::uint32_t width = static_cast<std::uint32_t>(lens[sorted[last]] - root_bits);
+      const auto sub_offset = static_cast<std::uint32_t>(next_free);
       next_free += std::size_t{1} << width;
       if (next_free > capacity) throw InflateError(std::string("invalid ") + what + " code");
-      table[p] = kLink | (width << 24) | (sub_offset << 8) | static_cast<std::uint32_t>(root_bits);
+      root[p] = LinkEntry(alphabet, width, sub_offset, static_cast<std::uint32_t>(root_bits));
+      for (; k <= last; ++k) {
+        const int len = lens[sorted[k]];
+        const std::uint32_t e = SymbolEntry(alphabet, sorted[k], static_cast<std::uint32_t>(len));
+        for (std::size_t i = rev[k] >> root_bits; i < (std::size_t{1} << width);
+             i += std::size_t{1} << (len - root_bits)) {
+          table[sub_offset + i] = e;
+        }
+      }
     }
-    const std::uint32_t e = SymbolEntry(alphabet, s) | static_cast<std::uint32_t>(len);
-    for (std::size_t i = rev[k] >> root_bits; i < (std::size_t{1} << width);
-         i += std::size_t{1} << (len - root_bits)) {
-      table[sub_offset + i] = e;
+  }
+  if (multi) {
+#if defined(THREEDRO_INFLATE_X86)
+    if (SimdEnabled()) {
+      MultiLiteralSlotsAvx2(single, table);
+      return;
     }
+#endif
+    MultiLiteralSlots(single, table);
   }
 }
 
@@ -281,8 +315,7 @@ struct FixedTables {
   FixedTables() {
     std::uint8_t lens[288];
     for (int s = 0; s < 288; ++s) lens[s] = s < 144 ? 8 : s < 256 ? 9 : s < 280 ? 7 : 8;
-    BuildTable(lens, 288, Alphabet::kLitLen, kLitRootBits, lit, kLitTableSize, "fixed literal",
-               true);
+    BuildTable(lens, 288, Alphabet::kLitLen, kLitRootBits, lit, kLitTableSize, "fixed literal");
     for (int s = 0; s < 32; ++s) lens[s] = 5;
     BuildTable(lens, 32, Alphabet::kDist, kDistRootBits, dist, kDistTableSize, "fixed distance");
   }
@@ -304,23 +337,24 @@ inline std::uint64_t Load64(const std::uint8_t* p) {
   return v;
 }
 
-// Writes the low byte of v to p[0] and the next to p[1].
-inline void Store16(std::uint8_t* p, std::uint32_t v) {
+// Writes the low 4 bytes of v to p[0, 4), least significant first.
+inline void Store32(std::uint8_t* p, std::uint32_t v) {
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
-  v = ((v & 0xff) << 8) | ((v >> 8) & 0xff);
+  v = __builtin_bswap32(v);
 #endif
-  const auto v16 = static_cast<std::uint16_t>(v);
-  std::memcpy(p, &v16, sizeof v16);
+  std::memcpy(p, &v, sizeof v);
 }
 
 inline std::uint32_t LowBits(std::uint64_t v, std::uint32_t n) {
   return static_cast<std::uint32_t>(v) & ((1u << n) - 1);
 }
 
-// Room the fast loop needs in the output per round: five table slots of up to two literals,
-// one match of up to 258 bytes and the 16-byte overshoot of the chunked copy.
-constexpr std::ptrdiff_t kFastOutMargin = 10 + 258 + 16;
-// Input the fast loop needs per round: two unaligned 8-byte refills of up to 7 bytes each.
+// Output the fast loop may write per iteration: two rounds of five literal steps (up to 15 bytes
+// each, the last 4-byte store reaching 4 bytes further), or one round and a match of up to 258
+// bytes with the 16-byte overshoot of the chunked copy.
+constexpr std::ptrdiff_t kFastOutMargin = 2 * 15 + 4 + 258 + 16;
+// Input the fast loop may read per iteration: two unaligned 8-byte refills, the second at most
+// 7 bytes on.
 constexpr std::ptrdiff_t kFastInMargin = 16;
 
 const char kTruncated[] = "truncated (the compressed data ends early)";
@@ -339,74 +373,123 @@ struct FastState {
 enum class FastStop { kMargin, kEndOfBlock, kBadLitLen, kBadDistance, kTooFarBack };
 
 // Decodes while at least kFastInMargin input and kFastOutMargin output bytes remain; returns why
-// it stopped (it does not throw: exceptions do not unwind through the target clones). No bound
-// checks beyond that are needed: each round reads at most 16 input bytes and writes at most
-// kFastOutMargin output bytes. Built twice on x86-64 Linux (with BMI2 shifts, and baseline), picked
-// at load time.
-#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("arch=haswell", "default")))
-#endif
-FastStop
-FastRounds(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist) {
+// it stopped (it does not throw: exceptions do not unwind through the target builds).
+//
+// Each round refills the bit buffer to at least 56 bits and then, if the next slot is literal,
+// takes five literal steps without a branch: each writes the slot's bytes (4 bytes, as many
+// counted as the slot holds), advances by the count and drops the code bits; five slots of at
+// most 11 bits fit in the 56. A slot that is not literal has count 0 and code bits 0, so its step
+// and every later step of the round (which look up the same bits again) write nothing that
+// counts and consume nothing; the next round finds it after its refill, with at least 56 bits,
+// enough for a length and distance (15 + 5 + 15 + 13 bits) without another refill.
+// Only the low 6 bits of n count the bits in b: whole entries are subtracted (their low 6 bits
+// are the code bits), which leaves garbage above bit 5.
+template <bool kX86Simd>
+inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
+                                                              const std::uint32_t* lit,
+                                                              const std::uint32_t* dist) {
   const std::uint8_t* in = state->in;
   // The caller guarantees both margins at the start, so these stay inside the buffers.
   const std::uint8_t* const in_limit = state->in_end - kFastInMargin;
   std::uint64_t b = state->bitbuf;
-  // Only the low 6 bits of n count the bits in b: literal slots are subtracted whole (their low
-  // byte is the code length), which leaves garbage above bit 7 but the low byte exact.
   std::uint32_t n = state->bitcount;
   std::uint8_t* out = state->out;
   std::uint8_t* const out_begin = state->out_begin;
   std::uint8_t* const out_limit = state->out_end - kFastOutMargin;
   FastStop stop = FastStop::kMargin;
-  do {
-    b |= Load64(in) << (n & 63);
-    in += (~n & 63) >> 3;
-    n |= 56;
-    // Up to five root literal slots (at most 11 bits each) fit in the 56 bits.
-    std::uint32_t e = lit[b & kLitMask];
-#define THREEDRO_INFLATE_LITERAL \
-  Store16(out, e >> 8);          \
-  out += e >> 24;                \
-  b >>= CodeBits(e);             \
-  n -= e;                        \
-  e = lit[b & kLitMask];
-    if (IsLiteral(e)) {
-      THREEDRO_INFLATE_LITERAL
-      if (IsLiteral(e)) {
-        THREEDRO_INFLATE_LITERAL
-        if (IsLiteral(e)) {
-          THREEDRO_INFLATE_LITERAL
-          if (IsLiteral(e)) {
-            THREEDRO_INFLATE_LITERAL
-            if (IsLiteral(e)) {
-              Store16(out, e >> 8);
-              out += e >> 24;
-              b >>= CodeBits(e);
-              n -= e;
-              continue;
-            }
-          }
-        }
+  std::uint64_t e;  // 64 bits, so that every shift of it is a 64-bit one
+  // ~n & 56 in one ANDN with BMI: the mask in a register, opaque to the compiler.
+  std::uint32_t m56 = 56;
+  if constexpr (kX86Simd) __asm__("" : "+r"(m56));
+#define THREEDRO_REFILL        \
+  b |= Load64(in) << (n & 63); \
+  in += (~n & m56) >> 3;       \
+  n |= 56;
+#define THREEDRO_LOOKUP e = lit[b & kLitMask];
+#if defined(THREEDRO_INFLATE_X86)
+  // The literal step and the next lookup in the eight instructions they need with BMI2 (the
+  // compiler, left to itself, copies the shift counts around and masks by an immediate): bytes
+  // out, count on, code bits off b and n, then BZHI for the root index. Same effect as
+  // THREEDRO_STEP THREEDRO_LOOKUP.
+  std::uint64_t s6 = 6, s30 = 30, root_bits = kLitRootBits, t;
+  if constexpr (kX86Simd) __asm__("" : "+r"(s6), "+r"(s30), "+r"(root_bits));
+#define THREEDRO_STEP_LOOKUP                                                   \
+  if constexpr (kX86Simd) {                                                    \
+    __asm__(                                                                   \
+        "shrx %[s6], %[e], %[t]\n\t"                                           \
+        "movl %k[t], (%[out])\n\t"                                             \
+        "shrx %[s30], %[e], %[t]\n\t"                                          \
+        "addq %[t], %[out]\n\t"                                                \
+        "shrx %[e], %[b], %[b]\n\t"                                            \
+        "subl %k[e], %k[n]\n\t"                                                \
+        "bzhi %[rb], %[b], %[t]\n\t"                                           \
+        "movl (%[lit],%[t],4), %k[e]"                                          \
+        : [e] "+r"(e), [b] "+r"(b), [n] "+r"(n), [out] "+r"(out), [t] "=&r"(t) \
+        : [s6] "r"(s6), [s30] "r"(s30), [rb] "r"(root_bits), [lit] "r"(lit)    \
+        : "memory", "cc");                                                     \
+  } else {                                                                     \
+    THREEDRO_STEP THREEDRO_LOOKUP                                              \
+  }
+    // The last step of a round, without the lookup.
+#define THREEDRO_LAST_STEP                                        \
+  if constexpr (kX86Simd) {                                       \
+    __asm__(                                                      \
+        "shrx %[s6], %[e], %[t]\n\t"                              \
+        "movl %k[t], (%[out])\n\t"                                \
+        "shrx %[s30], %[e], %[t]\n\t"                             \
+        "addq %[t], %[out]\n\t"                                   \
+        "shrx %[e], %[b], %[b]\n\t"                               \
+        "subl %k[e], %k[n]"                                       \
+        : [b] "+r"(b), [n] "+r"(n), [out] "+r"(out), [t] "=&r"(t) \
+        : [e] "r"(e), [s6] "r"(s6), [s30] "r"(s30)                \
+        : "memory", "cc");                                        \
+  } else {                                                        \
+    THREEDRO_STEP                                                 \
+  }
+#define THREEDRO_FIRST_LOOKUP                             \
+  if constexpr (kX86Simd) {                               \
+    __asm__(                                              \
+        "bzhi %[rb], %[b], %[t]\n\t"                      \
+        "movl (%[lit],%[t],4), %k[e]"                     \
+        : [e] "=r"(e), [t] "=&r"(t)                       \
+        : [b] "r"(b), [rb] "r"(root_bits), [lit] "r"(lit) \
+        : "memory");                                      \
+  } else {                                                \
+    THREEDRO_LOOKUP                                       \
+  }
+#else
+#define THREEDRO_STEP_LOOKUP THREEDRO_STEP THREEDRO_LOOKUP
+#define THREEDRO_LAST_STEP THREEDRO_STEP
+#define THREEDRO_FIRST_LOOKUP THREEDRO_LOOKUP
+#endif
+#define THREEDRO_STEP                               \
+  Store32(out, static_cast<std::uint32_t>(e >> 6)); \
+  out += e >> 30;                                   \
+  b >>= LitBits(e);                                 \
+  n -= e;
+#define THREEDRO_ROUND                                                                \
+  THREEDRO_REFILL                                                                     \
+  THREEDRO_FIRST_LOOKUP                                                               \
+  if (!IsLit(e)) goto other;                                                          \
+  THREEDRO_STEP_LOOKUP THREEDRO_STEP_LOOKUP THREEDRO_STEP_LOOKUP THREEDRO_STEP_LOOKUP \
+      THREEDRO_LAST_STEP
+  while (in <= in_limit && out <= out_limit) {
+    THREEDRO_ROUND
+    THREEDRO_ROUND
+    continue;
+  other:
+    if (e & kLinkKind) {
+      e = lit[OtherValue(e) + LowBits(b >> kLitRootBits, OtherExtra(e))];
+      if (IsLit(e)) {  // a long literal code, from a sub-table: always one literal
+        *out++ = static_cast<std::uint8_t>(e >> 6);
+        b >>= LitBits(e);
+        n -= LitBits(e);
+        continue;
       }
     }
-#undef THREEDRO_INFLATE_LITERAL
-    // A length and distance take up to 15 + 5 + 15 + 13 = 48 bits.
-    if ((n & 63) < 48) {
-      b |= Load64(in) << (n & 63);
-      in += (~n & 63) >> 3;
-      n |= 56;
-    }
-    if (e & kLink) e = lit[Value(e) + LowBits(b >> kLitRootBits, Nibble(e))];
-    if (IsLiteral(e)) {  // a long literal code, from a sub-table: always one literal
-      *out++ = static_cast<std::uint8_t>(e >> 8);
-      b >>= CodeBits(e);
-      n -= CodeBits(e);
-      continue;
-    }
-    if (e & kBase) {
-      const std::uint32_t code_bits = CodeBits(e), extra = Nibble(e);
-      const std::uint32_t len = Value(e) + LowBits(b >> code_bits, extra);
+    if (e & kLenKind) {
+      const std::uint32_t code_bits = OtherBits(e), extra = OtherExtra(e);
+      const std::uint32_t len = OtherValue(e) + LowBits(b >> code_bits, extra);
       b >>= code_bits + extra;
       n -= code_bits + extra;
       std::uint32_t d = dist[b & kDistMask];
@@ -424,7 +507,7 @@ FastRounds(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist
         break;
       }
       const std::uint8_t* src = out - distance;
-      std::uint8_t* const stop = out + len;
+      std::uint8_t* const end = out + len;
       if (distance >= 16) {
         // Each 16-byte chunk reads bytes already written (distance >= 16); the last may write
         // up to 15 bytes past the match, inside the margin, later overwritten.
@@ -434,7 +517,7 @@ FastRounds(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist
           std::memcpy(out, chunk, 16);
           out += 16;
           src += 16;
-        } while (out < stop);
+        } while (out < end);
       } else if (distance >= 8) {
         do {
           std::uint8_t chunk[8];
@@ -442,33 +525,72 @@ FastRounds(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist
           std::memcpy(out, chunk, 8);
           out += 8;
           src += 8;
-        } while (out < stop);
+        } while (out < end);
       } else if (distance == 1) {
         const std::uint64_t v = 0x0101010101010101ull * *src;
         do {
           std::memcpy(out, &v, 8);
           out += 8;
-        } while (out < stop);
+        } while (out < end);
       } else {
         for (std::uint32_t k = 0; k < len; ++k) out[k] = src[k];
       }
-      out = stop;
+      out = end;
       continue;
     }
-    if (e & kEnd) {
-      b >>= CodeBits(e);
-      n -= CodeBits(e);
+    if (e & kEndKind) {
+      b >>= OtherBits(e);
+      n -= OtherBits(e);
       stop = FastStop::kEndOfBlock;
       break;
     }
     stop = FastStop::kBadLitLen;
     break;
-  } while (in <= in_limit && out <= out_limit);
+  }
+#undef THREEDRO_ROUND
+#undef THREEDRO_STEP_LOOKUP
+#undef THREEDRO_LAST_STEP
+#undef THREEDRO_FIRST_LOOKUP
+#undef THREEDRO_LOOKUP
+#undef THREEDRO_STEP
+#undef THREEDRO_REFILL
   state->in = in;
   state->bitbuf = b;
   state->bitcount = n & 63;
   state->out = out;
   return stop;
+}
+
+FastStop FastRoundsBaseline(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist) {
+  return FastRoundsBody<false>(state, lit, dist);
+}
+
+#if defined(THREEDRO_INFLATE_X86)
+__attribute__((target("bmi,bmi2,avx2"))) FastStop FastRoundsBmi2(FastState* state,
+                                                                 const std::uint32_t* lit,
+                                                                 const std::uint32_t* dist) {
+  return FastRoundsBody<true>(state, lit, dist);
+}
+#endif
+
+FastStop FastRounds(FastState* state, const std::uint32_t* lit, const std::uint32_t* dist) {
+#if defined(THREEDRO_INFLATE_X86)
+  if (SimdEnabled()) return FastRoundsBmi2(state, lit, dist);
+#endif
+  return FastRoundsBaseline(state, lit, dist);
+}
+
+// lens[0, repeat) = value, in 16-byte stores that may write up to 15 bytes past (lens has the
+// room); a library memset per repeat code costs more than the repeat.
+inline void FillLengths(std::uint8_t* lens, std::uint8_t value, std::uint32_t repeat) {
+#if defined(__SSE2__)
+  const __m128i v = _mm_set1_epi8(static_cast<char>(value));
+  for (std::uint32_t j = 0; j < repeat; j += 16) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(lens + j), v);
+  }
+#else
+  for (std::uint32_t j = 0; j < repeat; ++j) lens[j] = value;
+#endif
 }
 
 class Inflater {
@@ -613,13 +735,15 @@ void Inflater::ReadDynamicTables() {
   std::uint32_t cl_table[kCodeLenTableSize];
   BuildTable(cl_lens, 19, Alphabet::kCodeLen, kCodeLenRootBits, cl_table, kCodeLenTableSize,
              "code-length");
-  std::uint8_t lens[286 + 30];
+  // 16 bytes of slack: repeats are filled in whole 16-byte stores (later lengths overwrite the
+  // excess).
+  std::uint8_t lens[286 + 30 + 16];
   const std::uint32_t total = hlit + hdist;
   std::uint32_t i = 0;
   while (i < total) {
     if (bitcount_ < kCodeLenRootBits + 7) Refill();
     const std::uint32_t e = cl_table[bitbuf_ & (kCodeLenTableSize - 1)];
-    if (!IsLiteral(e)) throw InflateError("invalid code-length code");
+    if (!IsSymbol(e)) throw InflateError("invalid code-length code");
     bitbuf_ >>= CodeBits(e);
     bitcount_ -= CodeBits(e);
     const std::uint32_t sym = Value(e);
@@ -639,12 +763,12 @@ void Inflater::ReadDynamicTables() {
       repeat = 11 + Bits(7);
     }
     if (repeat > total - i) throw InflateError("code-length repeat past the last code");
-    std::memset(lens + i, value, repeat);
+    FillLengths(lens + i, value, repeat);
     i += repeat;
   }
   if (lens[256] == 0) throw InflateError("no end-of-block code");
   BuildTable(lens, static_cast<int>(hlit), Alphabet::kLitLen, kLitRootBits, lit_, kLitTableSize,
-             "literal/length", true);
+             "literal/length");
   BuildTable(lens + hlit, static_cast<int>(hdist), Alphabet::kDist, kDistRootBits, dist_,
              kDistTableSize, "distance");
 }
@@ -653,20 +777,21 @@ void Inflater::ReadDynamicTables() {
 bool Inflater::CarefulSymbol(const std::uint32_t* lit, const std::uint32_t* dist) {
   if (bitcount_ < 48) Refill();
   std::uint32_t e = lit[bitbuf_ & kLitMask];
-  if (e & kLink) e = lit[Value(e) + LowBits(bitbuf_ >> kLitRootBits, Nibble(e))];
-  if (IsLiteral(e)) {
-    const std::uint32_t count = e >> 24;
+  // (Only a non-literal entry has kind bits; a literal's bytes lie there.)
+  if (!IsLit(e) && (e & kLinkKind))
+    e = lit[OtherValue(e) + LowBits(bitbuf_ >> kLitRootBits, OtherExtra(e))];
+  if (IsLit(e)) {
+    const std::uint32_t count = e >> 30;
     if (out_end_ - out_ < static_cast<std::ptrdiff_t>(count)) TooMuchData();
-    out_[0] = static_cast<std::uint8_t>(e >> 8);
-    if (count == 2) out_[1] = static_cast<std::uint8_t>(e >> 16);
+    for (std::uint32_t k = 0; k < count; ++k) out_[k] = static_cast<std::uint8_t>(e >> (6 + 8 * k));
     out_ += count;
-    bitbuf_ >>= CodeBits(e);
-    bitcount_ -= CodeBits(e);
+    bitbuf_ >>= LitBits(e);
+    bitcount_ -= LitBits(e);
     return false;
   }
-  if (e & kBase) {
-    const std::uint32_t code_bits = CodeBits(e), extra = Nibble(e);
-    const std::uint32_t len = Value(e) + LowBits(bitbuf_ >> code_bits, extra);
+  if (e & kLenKind) {
+    const std::uint32_t code_bits = OtherBits(e), extra = OtherExtra(e);
+    const std::uint32_t len = OtherValue(e) + LowBits(bitbuf_ >> code_bits, extra);
     bitbuf_ >>= code_bits + extra;
     bitcount_ -= code_bits + extra;
     std::uint32_t d = dist[bitbuf_ & kDistMask];
@@ -683,9 +808,9 @@ bool Inflater::CarefulSymbol(const std::uint32_t* lit, const std::uint32_t* dist
     out_ += len;
     return false;
   }
-  if (e & kEnd) {
-    bitbuf_ >>= CodeBits(e);
-    bitcount_ -= CodeBits(e);
+  if (e & kEndKind) {
+    bitbuf_ >>= OtherBits(e);
+    bitcount_ -= OtherBits(e);
     return true;
   }
   throw InflateError("invalid literal/length code");
@@ -719,7 +844,6 @@ void Inflater::HuffmanBlock(const std::uint32_t* lit, const std::uint32_t* dist)
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-#define THREEDRO_ADLER_AVX2 1
 // The SSE2 scheme below with 32-byte vectors: weights 32..1 by a byte-times-byte multiply-add.
 // Processes whole 32-byte vectors of data[0, size) and returns how many bytes it consumed.
 __attribute__((target("avx2"))) std::size_t Adler32Avx2(const std::uint8_t* data, std::size_t size,
@@ -760,12 +884,24 @@ __attribute__((target("avx2"))) std::size_t Adler32Avx2(const std::uint8_t* data
 
 }  // namespace
 
+std::atomic<bool>& InflateSimdFlag() {
+  static std::atomic<bool> flag([] {
+#if defined(THREEDRO_INFLATE_X86)
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2") &&
+           __builtin_cpu_supports("bmi");
+#else
+    return false;
+#endif
+  }());
+  return flag;
+}
+
 std::uint32_t Adler32(const std::uint8_t* data, std::size_t size, std::uint32_t adler) {
   constexpr std::uint32_t kMod = 65521;
   std::uint64_t a = adler & 0xffff, b = adler >> 16;
-#if defined(THREEDRO_ADLER_AVX2)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2 && size >= 64) {
+#if defined(THREEDRO_INFLATE_X86)
+  if (SimdEnabled() && size >= 64) {
     const std::size_t done = Adler32Avx2(data, size, &a, &b);
     data += done;
     size -= done;

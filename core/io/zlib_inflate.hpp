@@ -3,6 +3,7 @@
 // see docs/png_decoder.md.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -27,5 +28,10 @@ std::size_t ZlibInflate(const std::uint8_t* in, std::size_t in_size, std::uint8_
 
 // Adler-32 (RFC 1950 section 8.2) of data[0, size), continuing from `adler` (1 for a new stream).
 std::uint32_t Adler32(const std::uint8_t* data, std::size_t size, std::uint32_t adler = 1);
+
+// Whether the decoder takes its x86-64 AVX2/BMI2 builds (the fast loop, the literal-slot table
+// builder, Adler-32): true where the CPU has both. Tests switch it off to check that the baseline
+// builds decode the same; nothing else should touch it.
+std::atomic<bool>& InflateSimdFlag();
 
 }  // namespace threedro::core
