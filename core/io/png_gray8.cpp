@@ -58,12 +58,43 @@ std::string ChunkName(const std::uint8_t* type) {
   return s;
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#define THREEDRO_UNFILTER_AVX2 1
+// UnfilterSub 32 bytes at a time: prefix sums within each 16-byte lane, then the low lane's
+// total into the high lane and the previous total into both. Returns how many bytes it did.
+__attribute__((target("avx2"))) std::size_t UnfilterSubAvx2(const std::uint8_t* in,
+                                                            std::uint8_t* out, std::size_t n) {
+  const __m256i byte15 = _mm256_set1_epi8(15);
+  __m256i carry = _mm256_setzero_si256();
+  std::size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in + i));
+    x = _mm256_add_epi8(x, _mm256_slli_si256(x, 1));
+    x = _mm256_add_epi8(x, _mm256_slli_si256(x, 2));
+    x = _mm256_add_epi8(x, _mm256_slli_si256(x, 4));
+    x = _mm256_add_epi8(x, _mm256_slli_si256(x, 8));
+    const __m256i lane_totals = _mm256_shuffle_epi8(x, byte15);
+    x = _mm256_add_epi8(x, _mm256_permute2x128_si256(lane_totals, lane_totals, 0x08));
+    x = _mm256_add_epi8(x, carry);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i), x);
+    carry = _mm256_permute4x64_epi64(_mm256_shuffle_epi8(x, byte15), 0xff);
+  }
+  return i;
+}
+#endif
+
 void UnfilterSub(const std::uint8_t* in, std::uint8_t* out, std::size_t n) {
   std::size_t i = 0;
   std::uint8_t left = 0;
+#if defined(THREEDRO_UNFILTER_AVX2)
+  if (n >= 32 && InflateSimdFlag().load(std::memory_order_relaxed)) {
+    i = UnfilterSubAvx2(in, out, n);
+    left = out[i - 1];
+  }
+#endif
 #if defined(__SSE2__)
   // Prefix sum of 16 bytes in four shifted adds, plus the last byte of the previous 16.
-  __m128i carry = _mm_setzero_si128();
+  __m128i carry = _mm_set1_epi8(static_cast<char>(left));
   for (; i + 16 <= n; i += 16) {
     __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i));
     x = _mm_add_epi8(x, _mm_slli_si128(x, 1));

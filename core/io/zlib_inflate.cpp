@@ -178,9 +178,10 @@ void MultiLiteralSlots(const std::uint32_t* single, std::uint32_t* table) {
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define THREEDRO_INFLATE_X86 1
-// MultiLiteralSlots eight slots at a time, the following literals by gathers.
+// MultiLiteralSlots eight slots at a time, the following literals by gathers; the third
+// literal is looked for only if `triples` (three codes can fit in the root bits).
 __attribute__((target("avx2"))) void MultiLiteralSlotsAvx2(const std::uint32_t* single,
-                                                           std::uint32_t* table) {
+                                                           std::uint32_t* table, bool triples) {
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i bits = _mm256_set1_epi32(63), byte = _mm256_set1_epi32(0x3fc0);
   const __m256i one = _mm256_set1_epi32(static_cast<int>(kLitOne));
@@ -201,6 +202,10 @@ __attribute__((target("avx2"))) void MultiLiteralSlotsAvx2(const std::uint32_t* 
     const __m256i pair =
         _mm256_add_epi32(e1, _mm256_add_epi32(_mm256_add_epi32(len2, one),
                                               _mm256_slli_epi32(_mm256_and_si256(e2, byte), 8)));
+    if (!triples) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(table + i), _mm256_blendv_epi8(e1, pair, ok2));
+      continue;
+    }
     const __m256i index3 = _mm256_srlv_epi32(index2, len2);
     const __m256i e3 = _mm256_i32gather_epi32(base, index3, 4);
     const __m256i len3 = _mm256_and_si256(e3, bits);
@@ -301,7 +306,9 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
   if (multi) {
 #if defined(THREEDRO_INFLATE_X86)
     if (SimdEnabled()) {
-      MultiLiteralSlotsAvx2(single, table);
+      int min_len = 1;
+      while (min_len < kMaxCodeBits && count[min_len] == 0) ++min_len;
+      MultiLiteralSlotsAvx2(single, table, 3 * min_len <= kLitRootBits);
       return;
     }
 #endif
