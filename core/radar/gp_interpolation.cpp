@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.hpp"
 #include "core/radar/row_filter.hpp"
@@ -69,6 +70,30 @@ GpChirpInterpolator::GpChirpInterpolator(const GpConfig& config)
       smooth_(ComputeGpStencil(config, SameParityOffsets(config.half_rows))),
       interp_(ComputeGpStencil(config, OtherParityOffsets(config.half_rows))) {}
 
+namespace {
+
+// Scan rows of this parity that the stencils of output rows [row_begin, row_end) reach: first and
+// count.
+void NeededRows(int scan_rows, int half_rows, int parity, int row_begin, int row_end, int* first,
+                int* count) {
+  int f = std::max(row_begin - half_rows, 0);
+  if ((f - parity) % 2 != 0) ++f;
+  const int last = std::min(row_end + half_rows, scan_rows);  // exclusive
+  *first = f;
+  *count = last > f ? (last - f + 1) / 2 : 0;
+}
+
+// Stores scan row r of `in` (bins [rows.bin_begin, rows.bin_end)) minus the mean, zero-padded.
+void StoreRow(const MatrixXfRow& in, int r, int hb, GpChirpRows* rows) {
+  const int width = rows->bin_end - rows->bin_begin;
+  float* dst = rows->row(r);
+  std::fill(dst, dst + hb, 0.0f);
+  if (width > 0) SubtractRow(in.row(r).data() + rows->bin_begin, width, rows->mean, dst + hb);
+  std::fill(dst + hb + std::max(width, 0), dst + rows->padded, 0.0f);
+}
+
+}  // namespace
+
 void GpChirpInterpolator::LoadRows(const MatrixXfRow& in, int parity, float mean, int bin_begin,
                                    int bin_end, int row_begin, int row_end,
                                    GpChirpRows* rows) const {
@@ -77,23 +102,42 @@ void GpChirpInterpolator::LoadRows(const MatrixXfRow& in, int parity, float mean
   const int hb = config_.half_bins;
   rows->parity = parity;
   rows->scan_rows = scan_rows;
+  rows->mean = mean;
   rows->bin_begin = std::max(bin_begin, 0);
   rows->bin_end = std::min(bin_end, static_cast<int>(in.cols()));
   const int width = std::max(rows->bin_end - rows->bin_begin, 0);
   rows->padded = width + 2 * hb;
-  // Scan rows of this parity that the stencils of rows [row_begin, row_end) reach.
-  int first = std::max(row_begin - hr, 0);
-  if ((first - parity) % 2 != 0) ++first;
-  const int last = std::min(row_end + hr, scan_rows);  // exclusive
+  NeededRows(scan_rows, hr, parity, row_begin, row_end, &rows->first, &rows->count);
+  // Room for any block of as many rows, so that AdvanceRows need not grow it.
+  rows->capacity = std::max({rows->count, (row_end - row_begin + 2 * hr + 1) / 2, 1});
+  rows->data.resize(static_cast<size_t>(rows->capacity) * static_cast<size_t>(rows->padded));
+  for (int k = 0; k < rows->count; ++k) StoreRow(in, rows->first + 2 * k, hb, rows);
+}
+
+void GpChirpInterpolator::AdvanceRows(const MatrixXfRow& in, int parity, float mean, int bin_begin,
+                                      int bin_end, int row_begin, int row_end,
+                                      GpChirpRows* rows) const {
+  const int scan_rows = static_cast<int>(in.rows());
+  const int hr = config_.half_rows;
+  const int hb = config_.half_bins;
+  int first = 0, count = 0;
+  NeededRows(scan_rows, hr, parity, row_begin, row_end, &first, &count);
+  const bool same = rows->parity == parity && rows->scan_rows == scan_rows &&
+                    std::memcmp(&rows->mean, &mean, sizeof mean) == 0 &&
+                    rows->bin_begin == std::max(bin_begin, 0) &&
+                    rows->bin_end == std::min(bin_end, static_cast<int>(in.cols())) &&
+                    count <= rows->capacity;
+  if (!same) {
+    LoadRows(in, parity, mean, bin_begin, bin_end, row_begin, row_end, rows);
+    return;
+  }
+  const int old_first = rows->first;
+  const int old_end = rows->first + 2 * rows->count;
   rows->first = first;
-  rows->count = last > first ? (last - first + 1) / 2 : 0;
-  rows->data.resize(static_cast<size_t>(rows->count) * static_cast<size_t>(rows->padded));
-  for (int k = 0; k < rows->count; ++k) {
-    const float* src = in.row(first + 2 * k).data() + rows->bin_begin;
-    float* dst = rows->data.data() + static_cast<size_t>(k) * static_cast<size_t>(rows->padded);
-    std::fill(dst, dst + hb, 0.0f);
-    for (int c = 0; c < width; ++c) dst[hb + c] = src[c] - mean;
-    std::fill(dst + hb + width, dst + rows->padded, 0.0f);
+  rows->count = count;
+  for (int k = 0; k < count; ++k) {
+    const int r = first + 2 * k;
+    if (r < old_first || r >= old_end) StoreRow(in, r, hb, rows);
   }
 }
 
@@ -117,8 +161,7 @@ void GpChirpInterpolator::InterpolateRow(const GpChirpRows& rows, int i, float* 
   for (int r = 0; r < n; ++r) {
     const int src_row = i + st.row_offsets[static_cast<size_t>(r)];
     if (src_row < 0 || src_row >= rows.scan_rows) continue;
-    const int k = (src_row - rows.first) / 2;
-    src[used] = rows.data.data() + static_cast<size_t>(k) * static_cast<size_t>(rows.padded);
+    src[used] = rows.row(src_row);
     w[used] = st.weights.data() + static_cast<size_t>(r) * static_cast<size_t>(st.width());
     ++used;
   }

@@ -36,16 +36,26 @@ struct GpStencil {
 };
 
 // One chirp's rows near a block of output rows, mean-subtracted and zero-padded by half_bins on
-// both sides: the input of GpChirpInterpolator::InterpolateRow. Reused between calls.
+// both sides: the input of GpChirpInterpolator::InterpolateRow. Reused between calls. The stored
+// rows are first, first + 2, ... (count of them); scan row R sits in slot ((R - parity) / 2) %
+// capacity, so that AdvanceRows keeps the rows two consecutive blocks share where they are.
 struct GpChirpRows {
   int parity = 0;
   int scan_rows = 0;  // rows of the full scan
-  int first = 0;      // scan row of the first stored row; stored rows are first, first + 2, ...
+  int first = 0;      // scan row of the first stored row
   int count = 0;
+  int capacity = 0;  // slots of `padded` floats in data
   int bin_begin = 0;
   int bin_end = 0;
-  int padded = 0;  // floats per stored row: (bin_end - bin_begin) + 2 * half_bins
+  int padded = 0;     // floats per stored row: (bin_end - bin_begin) + 2 * half_bins
+  float mean = 0.0f;  // subtracted from every sample
   std::vector<float> data;
+
+  const float* row(int scan_row) const { return data.data() + offset(scan_row); }
+  float* row(int scan_row) { return data.data() + offset(scan_row); }
+  size_t offset(int scan_row) const {
+    return static_cast<size_t>((scan_row - parity) / 2 % capacity) * static_cast<size_t>(padded);
+  }
 };
 
 class GpChirpInterpolator {
@@ -69,6 +79,11 @@ class GpChirpInterpolator {
   // out[0, bin_end - bin_begin).
   void LoadRows(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
                 int row_begin, int row_end, GpChirpRows* rows) const;
+  // LoadRows for the next block of rows of the same image (same in, parity, mean, bins as the
+  // LoadRows or AdvanceRows that last filled `rows`): loads only the chirp rows the previous block
+  // did not hold. Falls back to LoadRows when parity, mean, bins or sizes differ.
+  void AdvanceRows(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
+                   int row_begin, int row_end, GpChirpRows* rows) const;
   void InterpolateRow(const GpChirpRows& rows, int i, float* out) const;
 
  private:

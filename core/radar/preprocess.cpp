@@ -63,9 +63,9 @@ void ThresholdIntoPadded(const float* x, int n, float threshold, int h, float* s
 }
 
 // Blurs s (n samples padded by taps / 2 on each side) into y; returns the maximum of y and 0.
+// The thresholded rows are mostly zero, which CorrelateRowSparse skips.
 float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float* y) {
-  const float* k = kernel.data();
-  return CorrelateRows(&s, &k, 1, static_cast<int>(kernel.size()), n, y);
+  return CorrelateRowSparse(s, kernel.data(), static_cast<int>(kernel.size()), n, y);
 }
 
 // Divides by the row maximum (all 0 when it is not positive); with `copy`, also stores the row
@@ -232,14 +232,22 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
 
   // First pass: every power finite, and (Doppler) each row's sum over the window for the chirp
   // means. Summing per row and then over rows in order gives the same double whatever the
-  // thread count (and, for powers read from a PNG, the same as one serial sum: SumRow).
+  // thread count (and, for powers read from a PNG, the same as one serial sum: SumRow). The
+  // window's sum is finite exactly when its powers are (a double cannot overflow summing fewer
+  // than 2^970 floats), so only the bins outside it need AllFinite.
   std::vector<double> row_sum(static_cast<size_t>(rows), 0.0);
   std::vector<char> row_ok(static_cast<size_t>(rows), 1);
   ForRowBlocks(rows, threads, [&](int r0, int r1) {
     for (int i = r0; i < r1; ++i) {
       const float* p = scan.power.row(i).data();
-      row_ok[static_cast<size_t>(i)] = AllFinite(p, cols);
-      if (doppler && end > begin) row_sum[static_cast<size_t>(i)] = SumRow(p + begin, end - begin);
+      if (doppler && end > begin) {
+        const double sum = SumRow(p + begin, end - begin);
+        row_sum[static_cast<size_t>(i)] = sum;
+        row_ok[static_cast<size_t>(i)] =
+            std::isfinite(sum) && AllFinite(p, begin) && AllFinite(p + end, cols - end);
+      } else {
+        row_ok[static_cast<size_t>(i)] = AllFinite(p, cols);
+      }
     }
   });
   if (std::find(row_ok.begin(), row_ok.end(), 0) != row_ok.end()) ThrowFirstNonFinitePower(scan);
@@ -325,7 +333,11 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
       const int c1 = std::min(c0 + kRowChunk, r1);
       for (int which = 0; which < 2; ++which) {
         const int parity = which == 0 ? up_parity : 1 - up_parity;
-        gp.LoadRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+        if (c0 == r0) {  // rows left from another block or scan are not this block's
+          gp.LoadRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+        } else {
+          gp.AdvanceRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+        }
       }
       for (int i = c0; i < c1; ++i) {
         const bool edge = i < hr || i >= rows - hr;  // GP rows without neighbours on both sides

@@ -102,14 +102,122 @@ THREEDRO_RADAR_KERNEL(float, CorrelateRows,
   return CorrelateRowsImpl<0>(src, weights, num_src, taps, width, out);
 }
 
+namespace {
+
+// Whether x[0, n) are all zeros of either sign (n >= kLanes): an OR of the bits without the sign,
+// over vectors that may overlap at the end.
+__attribute__((always_inline)) inline bool AllZeroSpan(const float* x, int n) {
+  V8u bits = {};
+  int k = 0;
+  for (; k + kLanes < n; k += kLanes) {
+    V8u b;
+    std::memcpy(&b, x + k, sizeof b);
+    bits |= b;
+  }
+  V8u b;
+  std::memcpy(&b, x + n - kLanes, sizeof b);
+  bits |= b;
+  bits &= 0x7fffffffu;
+  V4l l;
+  std::memcpy(&l, &bits, sizeof l);
+  return (l[0] | l[1] | l[2] | l[3]) == 0;
+}
+
+// CorrelateRowsImpl for one source row, with the blocks of all-zero inputs skipped.
+template <int kTaps>
+__attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* src,
+                                                                   const float* weights,
+                                                                   int taps_rt, int width,
+                                                                   float* out) {
+  const int taps = kTaps > 0 ? kTaps : taps_rt;
+  const int span = 4 * kLanes + taps - 1;  // the inputs of one block of 4 * kLanes outputs
+  const V8f zero = {};
+  V8f mx = {};
+  int c = 0;
+  for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
+    const float* s = src + c;
+    if (AllZeroSpan(s, span)) {
+      // Every product is a zero and the sum starts from +0.0f, so it stays +0.0f; the maximum,
+      // which starts from +0.0f too, is unchanged.
+      for (int k = 0; k < 4; ++k) std::memcpy(out + c + k * kLanes, &zero, sizeof zero);
+      continue;
+    }
+    V8f a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (int t = 0; t < taps; ++t) {
+      const float wt = weights[t];
+      V8f x0, x1, x2, x3;
+      std::memcpy(&x0, s + t, sizeof x0);
+      std::memcpy(&x1, s + t + kLanes, sizeof x1);
+      std::memcpy(&x2, s + t + 2 * kLanes, sizeof x2);
+      std::memcpy(&x3, s + t + 3 * kLanes, sizeof x3);
+      const V8f p0 = wt * x0;
+      const V8f p1 = wt * x1;
+      const V8f p2 = wt * x2;
+      const V8f p3 = wt * x3;
+      a0 += p0;
+      a1 += p1;
+      a2 += p2;
+      a3 += p3;
+    }
+    std::memcpy(out + c, &a0, sizeof a0);
+    std::memcpy(out + c + kLanes, &a1, sizeof a1);
+    std::memcpy(out + c + 2 * kLanes, &a2, sizeof a2);
+    std::memcpy(out + c + 3 * kLanes, &a3, sizeof a3);
+    mx = mx < a0 ? a0 : mx;
+    mx = mx < a1 ? a1 : mx;
+    mx = mx < a2 ? a2 : mx;
+    mx = mx < a3 ? a3 : mx;
+  }
+  // The rest (fewer than 4 * kLanes outputs) as CorrelateRowsImpl does it.
+  const float* const srcs[1] = {src + c};
+  const float* const ws[1] = {weights};
+  const float m = CorrelateRowsImpl<kTaps>(srcs, ws, 1, taps, width - c, out + c);
+  float m0 = 0.0f;
+  for (int k = 0; k < kLanes; ++k) m0 = std::max(m0, mx[k]);
+  return std::max(m0, m);
+}
+
+}  // namespace
+
+THREEDRO_RADAR_KERNEL(float, CorrelateRowSparse,
+                      (const float* src, const float* weights, int taps, int width, float* out),
+                      (src, weights, taps, width, out)) {
+  if (taps == 9) return CorrelateRowSparseImpl<9>(src, weights, taps, width, out);
+  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out);
+}
+
+namespace {
+
+// x[0, 4) in double. Converting the elements one by one (the same values as converting the
+// vector) lets the AVX2 build load and convert in one instruction.
+__attribute__((always_inline)) inline void ToV4d(const float* x, V4d* d) {
+  *d = V4d{x[0], x[1], x[2], x[3]};
+}
+
+}  // namespace
+
 THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x, n)) {
   const double shift = x[0];
   V4d s = {}, q = {};
   int c = 0;
+  // Two groups of four per iteration, added in order: the same sums as one group per iteration.
+  for (; c + 8 <= n; c += 8) {
+    V4d d0, d1;
+    ToV4d(x + c, &d0);
+    ToV4d(x + c + 4, &d1);
+    d0 -= shift;
+    s += d0;
+    const V4d e0 = d0 * d0;
+    q += e0;
+    d1 -= shift;
+    s += d1;
+    const V4d e1 = d1 * d1;
+    q += e1;
+  }
   for (; c + 4 <= n; c += 4) {
-    V4f f;
-    std::memcpy(&f, x + c, sizeof f);
-    const V4d d = __builtin_convertvector(f, V4d) - shift;
+    V4d d;
+    ToV4d(x + c, &d);
+    d -= shift;
     s += d;
     const V4d d2 = d * d;
     q += d2;
@@ -133,11 +241,11 @@ THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {
   V4d lo = {}, hi = {};
   int c = 0;
   for (; c + 8 <= n; c += 8) {
-    V4f f0, f1;
-    std::memcpy(&f0, x + c, sizeof f0);
-    std::memcpy(&f1, x + c + 4, sizeof f1);
-    lo += __builtin_convertvector(f0, V4d);
-    hi += __builtin_convertvector(f1, V4d);
+    V4d f0, f1;
+    ToV4d(x + c, &f0);
+    ToV4d(x + c + 4, &f1);
+    lo += f0;
+    hi += f1;
   }
   double s0 = lo[0];
   for (; c < n; ++c) s0 += x[c];
@@ -149,6 +257,13 @@ THREEDRO_RADAR_KERNEL(bool, AllFinite, (const float* x, int n), (x, n)) {
   constexpr std::uint32_t kExponent = 0x7f800000u;
   V8u bad = {};
   int c = 0;
+  for (; c + 2 * kLanes <= n; c += 2 * kLanes) {
+    V8u b0, b1;
+    std::memcpy(&b0, x + c, sizeof b0);
+    std::memcpy(&b1, x + c + kLanes, sizeof b1);
+    bad |= (V8u)((b0 & kExponent) == kExponent);
+    bad |= (V8u)((b1 & kExponent) == kExponent);
+  }
   for (; c + kLanes <= n; c += kLanes) {
     V8u b;
     std::memcpy(&b, x + c, sizeof b);
@@ -168,19 +283,52 @@ THREEDRO_RADAR_KERNEL(void, SubtractClampRow, (const float* x, int n, float thre
                       (x, n, threshold, y)) {
   const V8f zero = {};
   int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {  // unrolled: the loop's own cost was a third
+    for (int k = 0; k < 4; ++k) {
+      V8f v;
+      std::memcpy(&v, x + c + k * kLanes, sizeof v);
+      const V8f d = v - threshold;
+      const V8f r = d < zero ? zero : d;  // std::max(d, 0.0f)
+      std::memcpy(y + c + k * kLanes, &r, sizeof r);
+    }
+  }
   for (; c + kLanes <= n; c += kLanes) {
     V8f v;
     std::memcpy(&v, x + c, sizeof v);
     const V8f d = v - threshold;
-    const V8f r = d < zero ? zero : d;  // std::max(d, 0.0f)
+    const V8f r = d < zero ? zero : d;
     std::memcpy(y + c, &r, sizeof r);
   }
   for (; c < n; ++c) y[c] = std::max(x[c] - threshold, 0.0f);
 }
 
+THREEDRO_RADAR_KERNEL(void, SubtractRow, (const float* x, int n, float value, float* y),
+                      (x, n, value, y)) {
+  int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {
+    for (int k = 0; k < 4; ++k) {
+      V8f v;
+      std::memcpy(&v, x + c + k * kLanes, sizeof v);
+      const V8f d = v - value;
+      std::memcpy(y + c + k * kLanes, &d, sizeof d);
+    }
+  }
+  for (; c < n; ++c) y[c] = x[c] - value;
+}
+
 THREEDRO_RADAR_KERNEL(void, ZeroRow, (float* x, int n), (x, n)) {
-  std::uint32_t any = 0;  // an integer OR reduction, which the compiler vectorises
-  for (int c = 0; c < n; ++c) {
+  V8u bits = {};
+  int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {
+    for (int k = 0; k < 4; ++k) {
+      V8u b;
+      std::memcpy(&b, x + c + k * kLanes, sizeof b);
+      bits |= b;
+    }
+  }
+  std::uint32_t any = 0;
+  for (int k = 0; k < kLanes; ++k) any |= bits[k];
+  for (; c < n; ++c) {
     std::uint32_t b;
     std::memcpy(&b, x + c, sizeof b);
     any |= b;
@@ -189,12 +337,31 @@ THREEDRO_RADAR_KERNEL(void, ZeroRow, (float* x, int n), (x, n)) {
 }
 
 THREEDRO_RADAR_KERNEL(void, ScaleRow, (float* x, int n, float scale), (x, n, scale)) {
-  for (int c = 0; c < n; ++c) x[c] *= scale;
+  int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {
+    for (int k = 0; k < 4; ++k) {
+      V8f v;
+      std::memcpy(&v, x + c + k * kLanes, sizeof v);
+      v *= scale;
+      std::memcpy(x + c + k * kLanes, &v, sizeof v);
+    }
+  }
+  for (; c < n; ++c) x[c] *= scale;
 }
 
 THREEDRO_RADAR_KERNEL(void, ScaleRowAndCopy, (float* x, int n, float scale, float* copy),
                       (x, n, scale, copy)) {
-  for (int c = 0; c < n; ++c) copy[c] = x[c] *= scale;
+  int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {
+    for (int k = 0; k < 4; ++k) {
+      V8f v;
+      std::memcpy(&v, x + c + k * kLanes, sizeof v);
+      v *= scale;
+      std::memcpy(x + c + k * kLanes, &v, sizeof v);
+      std::memcpy(copy + c + k * kLanes, &v, sizeof v);
+    }
+  }
+  for (; c < n; ++c) copy[c] = x[c] *= scale;
 }
 
 }  // namespace threedro::core

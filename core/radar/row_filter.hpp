@@ -14,6 +14,12 @@ namespace threedro::core {
 float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
                     int width, float* out);
 
+// CorrelateRows for one source row (num_src = 1), the same bits, but each block of outputs whose
+// inputs are all zeros (of either sign) is stored as +0.0f without multiplying: every product is
+// then a zero and the sum starts from +0.0f, so it is +0.0f. weights must be finite. For the range
+// blur of a thresholded row, whose blocks are mostly zero (~87 % of 32 bins on Boreas-RT).
+float CorrelateRowSparse(const float* src, const float* weights, int taps, int width, float* out);
+
 // Row mean and unbiased variance in double as ThresholdRow has always computed them: four
 // interleaved partial sums (element c goes to sum c % 4, the tail to sum 0) of x - x[0] and of
 // its square, combined as s0 + s1 + s2 + s3. n >= 1.
@@ -34,6 +40,8 @@ bool AllFinite(const float* x, int n);
 
 // y[c] = max(x[c] - threshold, 0.0f) for c in [0, n); y may equal x.
 void SubtractClampRow(const float* x, int n, float threshold, float* y);
+// y[c] = x[c] - value for c in [0, n); y may equal x.
+void SubtractRow(const float* x, int n, float value, float* y);
 
 // Sets x[0, n) to +0.0f, writing only when some element is not already +0.0f: a recycled
 // buffer's out-of-window bins are zero already, and reading them costs about half the memory
