@@ -114,6 +114,11 @@ TEST(PngGray8Real, BoreasRtScanMatchesLibpng) {
   const Bytes png = ReadBytes(path);
   const std::set<int> filters = ExpectSameAsLibpng(png, path.string());
   EXPECT_EQ(filters, std::set<int>{1});  // every row Sub-filtered, as the docs say
+  // And the baseline builds (no AVX2/BMI2) give the same.
+  const bool simd = InflateSimdFlag().load();
+  InflateSimdFlag() = false;
+  ExpectSameAsLibpng(png, path.string() + " (baseline builds)");
+  InflateSimdFlag() = simd;
   PngGray8Image image;
   ASSERT_EQ(DecodePngGray8(png.data(), png.size(), &image), PngGray8Result::kDecoded);
   EXPECT_EQ(image.rows, 400);
@@ -304,25 +309,34 @@ TEST(PngGray8, AllFiveFilterTypes) {
 }
 
 TEST(PngGray8, UnfilterMatchesTheDefinition) {
-  // Every filter on rows of many lengths (SSE2 blocks and tails), against the direct formula.
-  std::mt19937 rng(8);
-  for (size_t n : {1u, 2u, 15u, 16u, 17u, 31u, 32u, 33u, 100u, 6859u}) {
-    Bytes prev(n), in(n), out(n);
-    for (auto& x : prev) x = static_cast<std::uint8_t>(rng());
-    for (auto& x : in) x = static_cast<std::uint8_t>(rng());
-    for (int f = 0; f < 5; ++f) {
-      ASSERT_TRUE(UnfilterRowBpp1(f, in.data(), prev.data(), out.data(), n));
-      for (size_t j = 0; j < n; ++j) {
-        const int a = j > 0 ? out[j - 1] : 0, b = prev[j], c = j > 0 ? prev[j - 1] : 0;
-        const int pred = f == 0   ? 0
-                         : f == 1 ? a
-                         : f == 2 ? b
-                         : f == 3 ? (a + b) / 2
-                                  : Paeth(a, b, c);
-        ASSERT_EQ(out[j], static_cast<std::uint8_t>(in[j] + pred)) << "filter " << f << " n " << n;
+  // Every filter on rows of many lengths (AVX2 and SSE2 blocks and tails), against the direct
+  // formula, in the SIMD and the baseline builds.
+  const bool simd = InflateSimdFlag().load();
+  for (const bool use_simd : {simd, false}) {
+    InflateSimdFlag() = use_simd;
+    std::mt19937 rng(8);
+    std::vector<size_t> lengths = {100u, 6848u, 6859u};
+    for (size_t n = 1; n <= 70; ++n) lengths.push_back(n);
+    for (size_t n : lengths) {
+      Bytes prev(n), in(n), out(n);
+      for (auto& x : prev) x = static_cast<std::uint8_t>(rng());
+      for (auto& x : in) x = static_cast<std::uint8_t>(rng());
+      for (int f = 0; f < 5; ++f) {
+        ASSERT_TRUE(UnfilterRowBpp1(f, in.data(), prev.data(), out.data(), n));
+        for (size_t j = 0; j < n; ++j) {
+          const int a = j > 0 ? out[j - 1] : 0, b = prev[j], c = j > 0 ? prev[j - 1] : 0;
+          const int pred = f == 0   ? 0
+                           : f == 1 ? a
+                           : f == 2 ? b
+                           : f == 3 ? (a + b) / 2
+                                    : Paeth(a, b, c);
+          ASSERT_EQ(out[j], static_cast<std::uint8_t>(in[j] + pred))
+              << "filter " << f << " n " << n << " simd " << use_simd;
+        }
       }
     }
   }
+  InflateSimdFlag() = simd;
   Bytes z(4);
   EXPECT_FALSE(UnfilterRowBpp1(5, z.data(), z.data(), z.data(), 4));
 }

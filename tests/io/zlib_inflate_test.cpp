@@ -369,6 +369,206 @@ TEST(ZlibInflate, DynamicHuffmanLongCodes) {
   }
 }
 
+// Runs body with the decoder's SIMD builds (where the CPU has them) and with the baseline builds:
+// both must decode every stream the same.
+template <typename Body>
+void ForBothBuilds(Body body) {
+  const bool simd = InflateSimdFlag().load();
+  for (const bool use_simd : {simd, false}) {
+    InflateSimdFlag() = use_simd;
+    SCOPED_TRACE(use_simd ? "SIMD builds" : "baseline builds");
+    body();
+  }
+  InflateSimdFlag() = simd;
+}
+
+// Decodes from and into heap buffers of exactly the stream's and the output's size, so that a
+// read or write one byte outside them is a heap overflow the sanitizers report. Returns the
+// bytes, or the error message in *error.
+Bytes InflateExact(const Bytes& stream, size_t out_size, std::string* error) {
+  std::unique_ptr<std::uint8_t[]> in(new std::uint8_t[std::max<size_t>(stream.size(), 1)]);
+  if (!stream.empty()) std::memcpy(in.get(), stream.data(), stream.size());
+  std::unique_ptr<std::uint8_t[]> out(new std::uint8_t[std::max<size_t>(out_size, 1)]);
+  error->clear();
+  try {
+    ZlibInflate(in.get(), stream.size(), out.get(), out_size);
+  } catch (const InflateError& e) {
+    *error = e.what();
+    return {};
+  }
+  return Bytes(out.get(), out.get() + out_size);
+}
+
+// A complete literal/length code: distinct random literals with the given short code lengths,
+// then, in the Kraft space they leave (which must be 2^-k), end of block at k + 1, length 3 at
+// k + 2, one more literal at each of k + 3 .. 15, and length 258 at 15. Distances:
+// codes 0..15 at lengths 1..15, 15.
+BlockCode ShortLiteralCode(const std::vector<int>& short_lens, std::mt19937* rng,
+                           std::vector<int>* literals) {
+  BlockCode c;
+  c.lit_lens.assign(286, 0);
+  std::vector<int> pool(256);
+  for (int i = 0; i < 256; ++i) pool[i] = i;
+  std::shuffle(pool.begin(), pool.end(), *rng);
+  literals->clear();
+  std::uint32_t used = 0;  // Kraft sum in units of 2^-15
+  for (size_t k = 0; k < short_lens.size(); ++k) {
+    c.lit_lens[pool[k]] = short_lens[k];
+    literals->push_back(pool[k]);
+    used += 1u << (15 - short_lens[k]);
+  }
+  int k = 0;
+  while ((1u << 15) - used < (1u << (15 - k))) ++k;
+  EXPECT_EQ((1u << 15) - used, 1u << (15 - k)) << "short lengths must leave a power of two";
+  c.lit_lens[256] = k + 1;
+  c.lit_lens[257] = k + 2;
+  size_t next = short_lens.size();
+  for (int len = k + 3; len <= 15; ++len) {
+    c.lit_lens[pool[next]] = len;
+    literals->push_back(pool[next++]);
+  }
+  c.lit_lens[285] = 15;
+  c.dist_lens.assign(30, 0);
+  for (int d = 0; d < 15; ++d) c.dist_lens[d] = d + 1;
+  c.dist_lens[15] = 15;
+  std::uint32_t kraft = 0;
+  for (int l : c.lit_lens) kraft += l == 0 ? 0 : 1u << (15 - l);
+  EXPECT_EQ(kraft, 1u << 15) << "literal/length code not complete";
+  c.lit_codes = CanonicalCodes(c.lit_lens);
+  c.dist_codes = CanonicalCodes(c.dist_lens);
+  return c;
+}
+
+// A stream of one dynamic block with code c: mostly the short literals (literals[0, n_short)),
+// sometimes a long one (sub-table codes), now and then a match of length 3 or 258 at distance
+// 1..16 or far back when `matches`.
+Bytes ShortLiteralStream(const BlockCode& c, const std::vector<int>& literals, size_t n_short,
+                         size_t size, bool matches, std::mt19937* rng, Bytes* data) {
+  std::vector<Op> ops;
+  data->clear();
+  while (data->size() < size) {
+    const std::uint32_t r = (*rng)() % 100;
+    if (matches && r < 3 && !data->empty()) {
+      const int len = (*rng)() % 2 ? 3 : 258;
+      const int ds = static_cast<int>((*rng)() % 16);
+      const int dist = kDistBase[ds] + static_cast<int>((*rng)() % (1u << kDistExtra[ds]));
+      if (dist > static_cast<int>(data->size())) continue;
+      ops.push_back({len, dist});
+      for (int j = 0; j < len; ++j)
+        data->push_back((*data)[data->size() - static_cast<size_t>(dist)]);
+      continue;
+    }
+    const size_t pick =
+        r < 90 ? (*rng)() % n_short : n_short + (*rng)() % (literals.size() - n_short);
+    ops.push_back({literals[pick], 0});
+    data->push_back(static_cast<std::uint8_t>(literals[pick]));
+  }
+  BitWriter w;
+  PutHeader(&w);
+  w.Put(1, 1);
+  w.Put(2, 2);
+  PutDynamicHeader(c, &w);
+  PutOps(ops, c, &w);
+  PutTrailer(*data, &w);
+  return w.bytes();
+}
+
+// The short-code shapes the multi-literal root slots are built for: three literals per slot
+// (1 + 2 + 3 bits, 2 + 2 + 2, 3 + 3 + 3), pairs but no triples (4 and 5 bits: 4 + 4 + 4 > 11),
+// and mixes where a slot's literals have different lengths.
+const std::vector<std::vector<int>>& ShortLengthSets() {
+  static const std::vector<std::vector<int>> sets = {
+      {1, 2, 3, 4, 5, 6},      {2, 2, 2},
+      {3, 3, 3, 3, 3, 3, 3},   std::vector<int>(15, 4),
+      std::vector<int>(31, 5), {2, 3, 3, 4, 4, 4, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6},
+  };
+  return sets;
+}
+
+TEST(ZlibInflate, MultiLiteralSlots) {
+  // Up to three literals per root slot, in both builds of the slot builder and the fast loop,
+  // with and without matches, plus long literal codes from sub-tables in between.
+  std::mt19937 rng(77);
+  for (const auto& short_lens : ShortLengthSets()) {
+    for (const bool matches : {false, true}) {
+      std::vector<int> literals;
+      const BlockCode c = ShortLiteralCode(short_lens, &rng, &literals);
+      Bytes data;
+      const Bytes s =
+          ShortLiteralStream(c, literals, short_lens.size(), 20000, matches, &rng, &data);
+      ForBothBuilds([&] {
+        std::string error;
+        EXPECT_EQ(InflateExact(s, data.size(), &error), data)
+            << "lengths from " << short_lens[0] << " matches " << matches << ": " << error;
+      });
+    }
+  }
+}
+
+TEST(ZlibInflate, MatchesEndingAtTheOutputEnd) {
+  // Overlapping and plain copies at every distance 1..16 (and 17, 40), of many lengths, where the
+  // match is the very last thing (careful path, exact bounds) and where literals follow it (the
+  // fast loop's chunked copies, which overshoot into the margin).
+  std::mt19937 rng(5);
+  for (const size_t tail : {size_t{0}, size_t{600}}) {
+    for (int dist = 1; dist <= 18; ++dist) {
+      const int d = dist <= 16 ? dist : dist == 17 ? 17 : 40;
+      for (const int len : {3, 4, 7, 8, 9, 15, 16, 17, 31, 32, 33, 100, 257, 258}) {
+        Bytes data;
+        std::vector<Op> ops;
+        for (int i = 0; i < 400; ++i) {
+          ops.push_back({static_cast<int>(rng() % 256), 0});
+          data.push_back(static_cast<std::uint8_t>(ops.back().literal_or_len));
+        }
+        ops.push_back({len, d});
+        for (int j = 0; j < len; ++j) data.push_back(data[data.size() - static_cast<size_t>(d)]);
+        for (size_t i = 0; i < tail; ++i) {
+          ops.push_back({static_cast<int>(rng() % 256), 0});
+          data.push_back(static_cast<std::uint8_t>(ops.back().literal_or_len));
+        }
+        BitWriter w;
+        PutHeader(&w);
+        w.Put(1, 1);
+        w.Put(1, 2);
+        PutOps(ops, FixedCode(), &w);
+        PutTrailer(data, &w);
+        ForBothBuilds([&] {
+          std::string error;
+          EXPECT_EQ(InflateExact(w.bytes(), data.size(), &error), data)
+              << "distance " << d << " length " << len << " tail " << tail << ": " << error;
+        });
+      }
+    }
+  }
+}
+
+TEST(ZlibInflate, EveryStreamEndOffset) {
+  // The stream ends at every offset relative to the 8-byte refills and to the fast loop's input
+  // margin: streams of 1..400 literals (3-bit codes: 8 per 3 bytes) in exact-size buffers.
+  std::mt19937 rng(9);
+  std::vector<int> literals;
+  const BlockCode c = ShortLiteralCode({3, 3, 3, 3, 3, 3, 3}, &rng, &literals);
+  for (size_t n = 1; n <= 400; n += (n < 120 ? 1 : 7)) {
+    std::vector<Op> ops;
+    Bytes data;
+    for (size_t i = 0; i < n; ++i) {
+      ops.push_back({literals[rng() % 7], 0});
+      data.push_back(static_cast<std::uint8_t>(ops.back().literal_or_len));
+    }
+    BitWriter w;
+    PutHeader(&w);
+    w.Put(1, 1);
+    w.Put(2, 2);
+    PutDynamicHeader(c, &w);
+    PutOps(ops, c, &w);
+    PutTrailer(data, &w);
+    ForBothBuilds([&] {
+      std::string error;
+      EXPECT_EQ(InflateExact(w.bytes(), data.size(), &error), data) << n << ": " << error;
+    });
+  }
+}
+
 TEST(ZlibInflate, DynamicHuffmanFlatCodeWithRepeats) {
   // 256 nine-bit literals, 28 six-bit and 2 five-bit length symbols; 2 four-bit and 28 five-bit
   // distances: runs of equal lengths use code-length repeat code 16.
@@ -540,6 +740,35 @@ TEST(ZlibInflateBad, TrailerAndSizes) {
     const std::string e =
         ErrorOf(Bytes(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n)), data.size());
     EXPECT_NE(e.find("truncated"), std::string::npos) << n << ": " << e;
+  }
+}
+
+TEST(ZlibInflateBad, TruncatedMultiLiteralStreams) {
+  // Cut at every byte: always an error, never a read past the end (exact-size buffers), in both
+  // builds; for short codes (triples per slot) with matches and sub-table codes.
+  std::mt19937 rng(13);
+  for (const auto& short_lens : {std::vector<int>{2, 2, 2}, std::vector<int>(31, 5)}) {
+    std::vector<int> literals;
+    const BlockCode c = ShortLiteralCode(short_lens, &rng, &literals);
+    Bytes data;
+    const Bytes s = ShortLiteralStream(c, literals, short_lens.size(), 1500, true, &rng, &data);
+    // Inside the block header a cut may first show as a bad code (the missing bits read as
+    // zeros); after it, as truncation.
+    BitWriter header;
+    PutHeader(&header);
+    header.Put(0, 3);
+    PutDynamicHeader(c, &header);
+    ForBothBuilds([&] {
+      for (size_t n = 0; n < s.size(); ++n) {
+        std::string error;
+        InflateExact(Bytes(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n)), data.size(),
+                     &error);
+        EXPECT_FALSE(error.empty()) << n;
+        if (n >= header.bytes().size()) {
+          EXPECT_NE(error.find("truncated"), std::string::npos) << n << ": " << error;
+        }
+      }
+    });
   }
 }
 
