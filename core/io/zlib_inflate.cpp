@@ -356,13 +356,13 @@ inline std::uint32_t LowBits(std::uint64_t v, std::uint32_t n) {
   return static_cast<std::uint32_t>(v) & ((1u << n) - 1);
 }
 
-// Output the fast loop may write per iteration: two rounds of five literal steps (up to 15 bytes
-// each, the last 4-byte store reaching 4 bytes further), or one round and a match of up to 258
-// bytes with the 16-byte overshoot of the chunked copy.
-constexpr std::ptrdiff_t kFastOutMargin = 2 * 15 + 4 + 258 + 16;
-// Input the fast loop may read per iteration: two unaligned 8-byte refills, the second at most
-// 7 bytes on.
-constexpr std::ptrdiff_t kFastInMargin = 16;
+// Output the fast loop may write per iteration: three rounds of five literal steps (up to 15
+// bytes each, the last 4-byte store reaching 4 bytes further), or two rounds and a match of up to
+// 258 bytes with the 16-byte overshoot of the chunked copy.
+constexpr std::ptrdiff_t kFastOutMargin = 3 * 15 + 4 + 258 + 16;
+// Input the fast loop may read per iteration: three unaligned 8-byte refills, each at most 7
+// bytes after the one before.
+constexpr std::ptrdiff_t kFastInMargin = 2 * 7 + 8;
 
 const char kTruncated[] = "truncated (the compressed data ends early)";
 
@@ -405,6 +405,7 @@ inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
   std::uint8_t* const out_limit = state->out_end - kFastOutMargin;
   FastStop stop = FastStop::kMargin;
   std::uint64_t e;  // 64 bits, so that every shift of it is a 64-bit one
+  std::uint32_t o;  // the slot that is not literal
   // ~n & 56 in one ANDN with BMI: the mask in a register, opaque to the compiler.
   std::uint32_t m56 = 56;
   if constexpr (kX86Simd) __asm__("" : "+r"(m56));
@@ -477,26 +478,30 @@ inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
 #define THREEDRO_ROUND                                                                \
   THREEDRO_REFILL                                                                     \
   THREEDRO_FIRST_LOOKUP                                                               \
-  if (!IsLit(e)) goto other;                                                          \
+  if (!IsLit(e)) {                                                                    \
+    o = static_cast<std::uint32_t>(e);                                                \
+    goto other;                                                                       \
+  }                                                                                   \
   THREEDRO_STEP_LOOKUP THREEDRO_STEP_LOOKUP THREEDRO_STEP_LOOKUP THREEDRO_STEP_LOOKUP \
       THREEDRO_LAST_STEP
   while (in <= in_limit && out <= out_limit) {
     THREEDRO_ROUND
     THREEDRO_ROUND
+    THREEDRO_ROUND
     continue;
   other:
-    if (e & kLinkKind) {
-      e = lit[OtherValue(e) + LowBits(b >> kLitRootBits, OtherExtra(e))];
-      if (IsLit(e)) {  // a long literal code, from a sub-table: always one literal
-        *out++ = static_cast<std::uint8_t>(e >> 6);
-        b >>= LitBits(e);
-        n -= LitBits(e);
+    if (o & kLinkKind) {
+      o = lit[OtherValue(o) + LowBits(b >> kLitRootBits, OtherExtra(o))];
+      if (IsLit(o)) {  // a long literal code, from a sub-table: always one literal
+        *out++ = static_cast<std::uint8_t>(o >> 6);
+        b >>= LitBits(o);
+        n -= LitBits(o);
         continue;
       }
     }
-    if (e & kLenKind) {
-      const std::uint32_t code_bits = OtherBits(e), extra = OtherExtra(e);
-      const std::uint32_t len = OtherValue(e) + LowBits(b >> code_bits, extra);
+    if (o & kLenKind) {
+      const std::uint32_t code_bits = OtherBits(o), extra = OtherExtra(o);
+      const std::uint32_t len = OtherValue(o) + LowBits(b >> code_bits, extra);
       b >>= code_bits + extra;
       n -= code_bits + extra;
       std::uint32_t d = dist[b & kDistMask];
@@ -545,9 +550,9 @@ inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
       out = end;
       continue;
     }
-    if (e & kEndKind) {
-      b >>= OtherBits(e);
-      n -= OtherBits(e);
+    if (o & kEndKind) {
+      b >>= OtherBits(o);
+      n -= OtherBits(o);
       stop = FastStop::kEndOfBlock;
       break;
     }
