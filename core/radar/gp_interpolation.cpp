@@ -141,10 +141,14 @@ void GpChirpInterpolator::AdvanceRows(const MatrixXfRow& in, int parity, float m
   }
 }
 
-void GpChirpInterpolator::InterpolateRow(const GpChirpRows& rows, int i, float* out) const {
-  const GpStencil& st = ((i - rows.parity) % 2 == 0) ? smooth_ : interp_;
+namespace {
+
+// Calls correlate(src, weights, num_src, taps) with the chirp rows of output row i's stencil and
+// their weights, in stencil order; rows outside the scan count as zero (are left out).
+template <typename Correlate>
+auto WithStencilRows(const GpStencil& st, const GpChirpRows& rows, int i,
+                     const Correlate& correlate) {
   const int n = static_cast<int>(st.row_offsets.size());
-  // Source rows and their weights, in stencil order; rows outside the scan count as zero.
   constexpr int kStack = 32;
   const float* src_stack[kStack];
   const float* w_stack[kStack];
@@ -165,7 +169,25 @@ void GpChirpInterpolator::InterpolateRow(const GpChirpRows& rows, int i, float* 
     w[used] = st.weights.data() + static_cast<size_t>(r) * static_cast<size_t>(st.width());
     ++used;
   }
-  CorrelateRows(src, w, used, st.width(), rows.bin_end - rows.bin_begin, out);
+  return correlate(src, w, used, st.width());
+}
+
+}  // namespace
+
+void GpChirpInterpolator::InterpolateRow(const GpChirpRows& rows, int i, float* out) const {
+  const GpStencil& st = ((i - rows.parity) % 2 == 0) ? smooth_ : interp_;
+  WithStencilRows(st, rows, i, [&](const float* const* src, const float* const* w, int n, int t) {
+    return CorrelateRows(src, w, n, t, rows.bin_end - rows.bin_begin, out);
+  });
+}
+
+RowMoments GpChirpInterpolator::InterpolateRowMoments(const GpChirpRows& rows, int i,
+                                                      float* out) const {
+  const GpStencil& st = ((i - rows.parity) % 2 == 0) ? smooth_ : interp_;
+  return WithStencilRows(
+      st, rows, i, [&](const float* const* src, const float* const* w, int n, int t) {
+        return CorrelateRowsMoments(src, w, n, t, rows.bin_end - rows.bin_begin, out);
+      });
 }
 
 void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float mean, int bin_begin,

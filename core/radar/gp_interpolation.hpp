@@ -10,6 +10,7 @@
 
 #include <vector>
 
+#include "core/radar/row_filter.hpp"
 #include "core/types.hpp"
 
 namespace threedro::core {
@@ -85,6 +86,9 @@ class GpChirpInterpolator {
   void AdvanceRows(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
                    int row_begin, int row_end, GpChirpRows* rows) const;
   void InterpolateRow(const GpChirpRows& rows, int i, float* out) const;
+  // InterpolateRow, also returning ComputeRowMoments of the row written (the same bits), summed
+  // as it is produced. The window must hold at least one bin.
+  RowMoments InterpolateRowMoments(const GpChirpRows& rows, int i, float* out) const;
 
  private:
   GpConfig config_;

@@ -355,8 +355,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
             std::fill(r, r + n, 0.0f);
             if (own) std::fill(copy, copy + n, 0.0f);
           } else {
-            gp.InterpolateRow(chirp[which], i, r);
-            const RowMoments m = ComputeRowMoments(r, n);
+            const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, r);
             const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
             if (h == 0) {
               SubtractClampRow(r, n, threshold, r);

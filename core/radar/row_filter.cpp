@@ -17,12 +17,61 @@ constexpr int kLanes = 8;
 
 namespace {
 
+// x[0, 4) in double. Converting the elements one by one (the same values as converting the
+// vector) lets the AVX2 build load and convert in one instruction.
+__attribute__((always_inline)) inline void ToV4d(const float* x, V4d* d) {
+  *d = V4d{x[0], x[1], x[2], x[3]};
+}
+
+// The sums of ComputeRowMoments, accumulated while a row is produced: groups of four elements in
+// order, then Finish.
+struct MomentsSum {
+  double shift = 0.0;
+  V4d s = {}, q = {};
+
+  // Adds x[0, 4).
+  __attribute__((always_inline)) inline void Add4(const float* x) {
+    V4d d;
+    ToV4d(x, &d);
+    d -= shift;
+    s += d;
+    const V4d d2 = d * d;
+    q += d2;
+  }
+  // Adds x[0, 8); x[0] is the row's first element when `first`.
+  __attribute__((always_inline)) inline void Add8(const float* x, bool first) {
+    if (first) shift = x[0];
+    Add4(x);
+    Add4(x + 4);
+  }
+  // Adds row[c, n) (c a multiple of 4: the elements added so far) and gives the moments.
+  __attribute__((always_inline)) inline RowMoments Finish(const float* row, int n, int c) {
+    if (c == 0) shift = row[0];
+    for (; c + 4 <= n; c += 4) Add4(row + c);
+    double s0 = s[0], q0 = q[0];
+    for (; c < n; ++c) {
+      const double d = row[c] - shift;
+      s0 += d;
+      const double d2 = d * d;
+      q0 += d2;
+    }
+    const double sum = s0 + s[1] + s[2] + s[3];
+    const double sq = q0 + q[1] + q[2] + q[3];
+    RowMoments m;
+    m.mean = shift + sum / n;
+    m.var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
+    return m;
+  }
+};
+
 // kTaps > 0: the tap count known at compile time (the loops over taps unroll), else `taps`.
+// With `moments`, also accumulates the row's moments (then the returned maximum is 0).
 template <int kTaps>
 __attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const* src,
                                                               const float* const* weights,
                                                               int num_src, int taps_rt, int width,
-                                                              float* out) {
+                                                              float* out,
+                                                              MomentsSum* moments = nullptr) {
   const int taps = kTaps > 0 ? kTaps : taps_rt;
   V8f mx = {};
   int c = 0;
@@ -53,10 +102,17 @@ __attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const
     std::memcpy(out + c + kLanes, &a1, sizeof a1);
     std::memcpy(out + c + 2 * kLanes, &a2, sizeof a2);
     std::memcpy(out + c + 3 * kLanes, &a3, sizeof a3);
-    mx = mx < a0 ? a0 : mx;
-    mx = mx < a1 ? a1 : mx;
-    mx = mx < a2 ? a2 : mx;
-    mx = mx < a3 ? a3 : mx;
+    if (moments != nullptr) {
+      moments->Add8(out + c, c == 0);
+      moments->Add8(out + c + kLanes, false);
+      moments->Add8(out + c + 2 * kLanes, false);
+      moments->Add8(out + c + 3 * kLanes, false);
+    } else {
+      mx = mx < a0 ? a0 : mx;
+      mx = mx < a1 ? a1 : mx;
+      mx = mx < a2 ? a2 : mx;
+      mx = mx < a3 ? a3 : mx;
+    }
   }
   for (; c + kLanes <= width; c += kLanes) {
     V8f a = {};
@@ -71,7 +127,11 @@ __attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const
       }
     }
     std::memcpy(out + c, &a, sizeof a);
-    mx = mx < a ? a : mx;
+    if (moments != nullptr) {
+      moments->Add8(out + c, c == 0);
+    } else {
+      mx = mx < a ? a : mx;
+    }
   }
   float m = 0.0f;
   for (int k = 0; k < kLanes; ++k) m = std::max(m, mx[k]);
@@ -100,6 +160,21 @@ THREEDRO_RADAR_KERNEL(float, CorrelateRows,
   // 9 taps: the default GP stencil (2 * 4 + 1 bins) and the default range blur.
   if (taps == 9) return CorrelateRowsImpl<9>(src, weights, num_src, taps, width, out);
   return CorrelateRowsImpl<0>(src, weights, num_src, taps, width, out);
+}
+
+THREEDRO_RADAR_KERNEL(RowMoments, CorrelateRowsMoments,
+                      (const float* const* src, const float* const* weights, int num_src, int taps,
+                       int width, float* out),
+                      (src, weights, num_src, taps, width, out)) {
+  // The elements of whole vectors are summed as they are produced (the double adds' latency hides
+  // behind the next block's products), the rest by Finish.
+  MomentsSum moments;
+  if (taps == 9) {
+    CorrelateRowsImpl<9>(src, weights, num_src, taps, width, out, &moments);
+  } else {
+    CorrelateRowsImpl<0>(src, weights, num_src, taps, width, out, &moments);
+  }
+  return moments.Finish(out, width, width / kLanes * kLanes);
 }
 
 namespace {
@@ -186,55 +261,11 @@ THREEDRO_RADAR_KERNEL(float, CorrelateRowSparse,
   return CorrelateRowSparseImpl<0>(src, weights, taps, width, out);
 }
 
-namespace {
-
-// x[0, 4) in double. Converting the elements one by one (the same values as converting the
-// vector) lets the AVX2 build load and convert in one instruction.
-__attribute__((always_inline)) inline void ToV4d(const float* x, V4d* d) {
-  *d = V4d{x[0], x[1], x[2], x[3]};
-}
-
-}  // namespace
-
 THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x, n)) {
-  const double shift = x[0];
-  V4d s = {}, q = {};
+  MomentsSum moments;
   int c = 0;
-  // Two groups of four per iteration, added in order: the same sums as one group per iteration.
-  for (; c + 8 <= n; c += 8) {
-    V4d d0, d1;
-    ToV4d(x + c, &d0);
-    ToV4d(x + c + 4, &d1);
-    d0 -= shift;
-    s += d0;
-    const V4d e0 = d0 * d0;
-    q += e0;
-    d1 -= shift;
-    s += d1;
-    const V4d e1 = d1 * d1;
-    q += e1;
-  }
-  for (; c + 4 <= n; c += 4) {
-    V4d d;
-    ToV4d(x + c, &d);
-    d -= shift;
-    s += d;
-    const V4d d2 = d * d;
-    q += d2;
-  }
-  double s0 = s[0], q0 = q[0];
-  for (; c < n; ++c) {
-    const double d = x[c] - shift;
-    s0 += d;
-    const double d2 = d * d;
-    q0 += d2;
-  }
-  const double sum = s0 + s[1] + s[2] + s[3];
-  const double sq = q0 + q[1] + q[2] + q[3];
-  RowMoments m;
-  m.mean = shift + sum / n;
-  m.var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
-  return m;
+  for (; c + 8 <= n; c += 8) moments.Add8(x + c, c == 0);
+  return moments.Finish(x, n, c);
 }
 
 THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {

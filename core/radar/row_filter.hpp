@@ -29,6 +29,11 @@ struct RowMoments {
 };
 RowMoments ComputeRowMoments(const float* x, int n);
 
+// CorrelateRows (width >= 1), also returning ComputeRowMoments(out, width) (the same bits),
+// summed while the row is produced instead of in a second pass.
+RowMoments CorrelateRowsMoments(const float* const* src, const float* const* weights, int num_src,
+                                int taps, int width, float* out);
+
 // Sum of x[0, n) in double, as eight interleaved partial sums (element c to sum c % 8, the tail
 // to sum 0) combined in order. For powers read from a PNG (multiples of 2^-31 in [0, 1]) and
 // fewer than 2^22 of them in total, every partial sum is exact, so any order gives the same
