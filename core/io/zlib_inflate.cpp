@@ -860,21 +860,30 @@ void Inflater::HuffmanBlock(const std::uint32_t* lit, const std::uint32_t* dist)
 // Processes whole 32-byte vectors of data[0, size) and returns how many bytes it consumed.
 __attribute__((target("avx2"))) std::size_t Adler32Avx2(const std::uint8_t* data, std::size_t size,
                                                         std::uint64_t* a, std::uint64_t* b) {
+  // Blocks of 64 bytes (two vectors, weights 64..33 and 32..1); 32-bit lanes cannot overflow
+  // for m <= 512.
   const __m256i zero = _mm256_setzero_si256();
-  const __m256i weights =
+  const __m256i weights_hi =
+      _mm256_set_epi8(33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51,
+                      52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64);
+  const __m256i weights_lo =
       _mm256_set_epi8(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
                       23, 24, 25, 26, 27, 28, 29, 30, 31, 32);
   const __m256i ones = _mm256_set1_epi16(1);
   std::size_t done = 0;
-  while (size - done >= 32) {
-    const std::size_t m = std::min<std::size_t>((size - done) / 32, 1024);
+  while (size - done >= 64) {
+    const std::size_t m = std::min<std::size_t>((size - done) / 64, 512);
     const std::uint8_t* p = data + done;
     __m256i vs1 = zero, vprefix = zero, vs2 = zero;
     for (std::size_t k = 0; k < m; ++k) {
-      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32 * k));
+      const __m256i v0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 64 * k));
+      const __m256i v1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 64 * k + 32));
       vprefix = _mm256_add_epi32(vprefix, vs1);
-      vs1 = _mm256_add_epi32(vs1, _mm256_sad_epu8(v, zero));
-      vs2 = _mm256_add_epi32(vs2, _mm256_madd_epi16(_mm256_maddubs_epi16(v, weights), ones));
+      vs1 = _mm256_add_epi32(
+          vs1, _mm256_add_epi32(_mm256_sad_epu8(v0, zero), _mm256_sad_epu8(v1, zero)));
+      vs2 = _mm256_add_epi32(
+          vs2, _mm256_add_epi32(_mm256_madd_epi16(_mm256_maddubs_epi16(v0, weights_hi), ones),
+                                _mm256_madd_epi16(_mm256_maddubs_epi16(v1, weights_lo), ones)));
     }
     alignas(32) std::uint32_t s1[8], pre[8], s2[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(s1), vs1);
@@ -886,9 +895,9 @@ __attribute__((target("avx2"))) std::size_t Adler32Avx2(const std::uint8_t* data
       prefix += pre[l];
       sum2 += s2[l];
     }
-    *b = (*b + 32 * m * *a + 32 * prefix + sum2) % 65521;
+    *b = (*b + 64 * m * *a + 64 * prefix + sum2) % 65521;
     *a = (*a + sum1) % 65521;
-    done += 32 * m;
+    done += 64 * m;
   }
   return done;
 }
