@@ -500,20 +500,26 @@ inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
       }
     }
     if (o & kLenKind) {
-      const std::uint32_t code_bits = OtherBits(o), extra = OtherExtra(o);
-      const std::uint32_t len = OtherValue(o) + LowBits(b >> code_bits, extra);
-      b >>= code_bits + extra;
-      n -= code_bits + extra;
+      // (Shifted in steps, extra bits off the bottom: fewer values live at once.)
+      const std::uint32_t code_bits = OtherBits(o);
+      b >>= code_bits;
+      n -= code_bits;
+      const std::uint32_t extra = OtherExtra(o);
+      const std::uint32_t len = OtherValue(o) + LowBits(b, extra);
+      b >>= extra;
+      n -= extra;
       std::uint32_t d = dist[b & kDistMask];
       if (d & kLink) d = dist[Value(d) + LowBits(b >> kDistRootBits, Nibble(d))];
       if (!(d & kBase)) {
         stop = FastStop::kBadDistance;
         break;
       }
-      const std::uint32_t dcode_bits = CodeBits(d), dextra = Nibble(d);
-      const std::uint32_t distance = Value(d) + LowBits(b >> dcode_bits, dextra);
-      b >>= dcode_bits + dextra;
-      n -= dcode_bits + dextra;
+      b >>= CodeBits(d);
+      n -= CodeBits(d);
+      const std::uint32_t dextra = Nibble(d);
+      const std::uint32_t distance = Value(d) + LowBits(b, dextra);
+      b >>= dextra;
+      n -= dextra;
       if (distance > out - out_begin) {
         stop = FastStop::kTooFarBack;
         break;
