@@ -23,13 +23,17 @@ __attribute__((always_inline)) inline void ToV4d(const float* x, V4d* d) {
   *d = V4d{x[0], x[1], x[2], x[3]};
 }
 
-// The sums of ComputeRowMoments, accumulated while a row is produced: groups of four elements in
-// order, then Finish.
+__attribute__((always_inline)) inline void Broadcast(float x, V8f* v) {
+  *v = V8f{x, x, x, x, x, x, x, x};
+}
+
+// The sums of ComputeRowMoments, accumulated while a row is produced: shift set to the row's
+// first element, groups of four elements in order (Add8), then Finish.
 struct MomentsSum {
   double shift = 0.0;
   V4d s = {}, q = {};
+  int done = 0;  // elements added
 
-  // Adds x[0, 4).
   __attribute__((always_inline)) inline void Add4(const float* x) {
     V4d d;
     ToV4d(x, &d);
@@ -37,16 +41,16 @@ struct MomentsSum {
     s += d;
     const V4d d2 = d * d;
     q += d2;
+    done += 4;
   }
-  // Adds x[0, 8); x[0] is the row's first element when `first`.
-  __attribute__((always_inline)) inline void Add8(const float* x, bool first) {
-    if (first) shift = x[0];
+  // Adds x[0, 8), the row's next 8 elements.
+  __attribute__((always_inline)) inline void Add8(const float* x) {
     Add4(x);
     Add4(x + 4);
   }
-  // Adds row[c, n) (c a multiple of 4: the elements added so far) and gives the moments.
-  __attribute__((always_inline)) inline RowMoments Finish(const float* row, int n, int c) {
-    if (c == 0) shift = row[0];
+  // Adds the rest of row[0, n) and gives the moments.
+  __attribute__((always_inline)) inline RowMoments Finish(const float* row, int n) {
+    int c = done;
     for (; c + 4 <= n; c += 4) Add4(row + c);
     double s0 = s[0], q0 = q[0];
     for (; c < n; ++c) {
@@ -64,50 +68,65 @@ struct MomentsSum {
   }
 };
 
-// kTaps > 0: the tap count known at compile time (the loops over taps unroll), else `taps`.
-// With `moments`, also accumulates the row's moments (then the returned maximum is 0).
-template <int kTaps>
-__attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const* src,
-                                                              const float* const* weights,
-                                                              int num_src, int taps_rt, int width,
-                                                              float* out,
-                                                              MomentsSum* moments = nullptr) {
+// One source row's share of CorrelateRows: out[c] = (kFirst ? +0.0f : out[c]) + w[0] * s[c] +
+// ... + w[taps - 1] * s[c + taps - 1], added in that order, for c in [0, width). Running the
+// source rows as passes over the row keeps their weights in registers for the whole row and
+// gives each element the same operations in the same order as summing all rows at once. kLast:
+// returns the maximum of out and 0, or with `moments` adds the row to them (and returns 0).
+// kTaps > 0: the tap count known at compile time (the loops over taps unroll), else `taps_rt`.
+template <int kTaps, bool kFirst, bool kLast>
+__attribute__((always_inline)) inline float CorrelatePass(const float* s, const float* w,
+                                                          int taps_rt, int width, float* out,
+                                                          MomentsSum* moments) {
   const int taps = kTaps > 0 ? kTaps : taps_rt;
+  // The weights broadcast once for the row (`out` might alias `w` as far as the compiler knows,
+  // so it would reload them for every block).
+  V8f wv[kTaps > 0 ? kTaps : 1] = {};
+  if (kTaps > 0) {
+    for (int t = 0; t < kTaps; ++t) Broadcast(w[t], &wv[t]);
+  }
   V8f mx = {};
   int c = 0;
   // Four independent accumulators hide the latency of the add chain of each element.
   for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
     V8f a0 = {}, a1 = {}, a2 = {}, a3 = {};
-    for (int r = 0; r < num_src; ++r) {
-      const float* s = src[r] + c;
-      const float* w = weights[r];
-      for (int t = 0; t < taps; ++t) {
-        const float wt = w[t];
-        V8f x0, x1, x2, x3;
-        std::memcpy(&x0, s + t, sizeof x0);
-        std::memcpy(&x1, s + t + kLanes, sizeof x1);
-        std::memcpy(&x2, s + t + 2 * kLanes, sizeof x2);
-        std::memcpy(&x3, s + t + 3 * kLanes, sizeof x3);
-        const V8f p0 = wt * x0;
-        const V8f p1 = wt * x1;
-        const V8f p2 = wt * x2;
-        const V8f p3 = wt * x3;
-        a0 += p0;
-        a1 += p1;
-        a2 += p2;
-        a3 += p3;
+    if (!kFirst) {
+      std::memcpy(&a0, out + c, sizeof a0);
+      std::memcpy(&a1, out + c + kLanes, sizeof a1);
+      std::memcpy(&a2, out + c + 2 * kLanes, sizeof a2);
+      std::memcpy(&a3, out + c + 3 * kLanes, sizeof a3);
+    }
+    for (int t = 0; t < taps; ++t) {
+      V8f wt;
+      if (kTaps > 0) {
+        wt = wv[t];
+      } else {
+        Broadcast(w[t], &wt);
       }
+      V8f x0, x1, x2, x3;
+      std::memcpy(&x0, s + c + t, sizeof x0);
+      std::memcpy(&x1, s + c + t + kLanes, sizeof x1);
+      std::memcpy(&x2, s + c + t + 2 * kLanes, sizeof x2);
+      std::memcpy(&x3, s + c + t + 3 * kLanes, sizeof x3);
+      const V8f p0 = wt * x0;
+      const V8f p1 = wt * x1;
+      const V8f p2 = wt * x2;
+      const V8f p3 = wt * x3;
+      a0 += p0;
+      a1 += p1;
+      a2 += p2;
+      a3 += p3;
     }
     std::memcpy(out + c, &a0, sizeof a0);
     std::memcpy(out + c + kLanes, &a1, sizeof a1);
     std::memcpy(out + c + 2 * kLanes, &a2, sizeof a2);
     std::memcpy(out + c + 3 * kLanes, &a3, sizeof a3);
-    if (moments != nullptr) {
-      moments->Add8(out + c, c == 0);
-      moments->Add8(out + c + kLanes, false);
-      moments->Add8(out + c + 2 * kLanes, false);
-      moments->Add8(out + c + 3 * kLanes, false);
-    } else {
+    if (kLast && moments != nullptr) {
+      moments->Add8(out + c);
+      moments->Add8(out + c + kLanes);
+      moments->Add8(out + c + 2 * kLanes);
+      moments->Add8(out + c + 3 * kLanes);
+    } else if (kLast) {
       mx = mx < a0 ? a0 : mx;
       mx = mx < a1 ? a1 : mx;
       mx = mx < a2 ? a2 : mx;
@@ -116,39 +135,72 @@ __attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const
   }
   for (; c + kLanes <= width; c += kLanes) {
     V8f a = {};
-    for (int r = 0; r < num_src; ++r) {
-      const float* s = src[r] + c;
-      const float* w = weights[r];
-      for (int t = 0; t < taps; ++t) {
-        V8f x;
-        std::memcpy(&x, s + t, sizeof x);
-        const V8f p = w[t] * x;
-        a += p;
+    if (!kFirst) std::memcpy(&a, out + c, sizeof a);
+    for (int t = 0; t < taps; ++t) {
+      V8f x;
+      std::memcpy(&x, s + c + t, sizeof x);
+      V8f wt;
+      if (kTaps > 0) {
+        wt = wv[t];
+      } else {
+        Broadcast(w[t], &wt);
       }
+      const V8f p = wt * x;
+      a += p;
     }
     std::memcpy(out + c, &a, sizeof a);
-    if (moments != nullptr) {
-      moments->Add8(out + c, c == 0);
-    } else {
+    if (kLast && moments != nullptr) {
+      moments->Add8(out + c);
+    } else if (kLast) {
       mx = mx < a ? a : mx;
     }
   }
   float m = 0.0f;
   for (int k = 0; k < kLanes; ++k) m = std::max(m, mx[k]);
   for (; c < width; ++c) {
-    float a = 0.0f;
-    for (int r = 0; r < num_src; ++r) {
-      const float* s = src[r] + c;
-      const float* w = weights[r];
-      for (int t = 0; t < taps; ++t) {
-        const float p = w[t] * s[t];
-        a += p;
-      }
+    float a = kFirst ? 0.0f : out[c];
+    for (int t = 0; t < taps; ++t) {
+      const float p = w[t] * s[c + t];
+      a += p;
     }
     out[c] = a;
     m = std::max(m, a);
   }
-  return m;
+  return kLast && moments == nullptr ? m : 0.0f;
+}
+
+// CorrelateRows as one CorrelatePass per source row (with `moments`, see CorrelatePass).
+template <int kTaps>
+__attribute__((always_inline)) inline float CorrelateRowsImpl(const float* const* src,
+                                                              const float* const* weights,
+                                                              int num_src, int taps, int width,
+                                                              float* out,
+                                                              MomentsSum* moments = nullptr) {
+  if (moments != nullptr && width > 0) {
+    // The first output, computed ahead as its lane will compute it, so that the moments' shift is
+    // known before the last pass.
+    float a = 0.0f;
+    for (int r = 0; r < num_src; ++r) {
+      for (int t = 0; t < taps; ++t) {
+        const float p = weights[r][t] * src[r][t];
+        a += p;
+      }
+    }
+    moments->shift = a;
+  }
+  if (num_src == 0) {
+    std::fill(out, out + width, 0.0f);
+    return 0.0f;
+  }
+  if (num_src == 1) {
+    return CorrelatePass<kTaps, true, true>(src[0], weights[0], taps, width, out, moments);
+  }
+  CorrelatePass<kTaps, true, false>(src[0], weights[0], taps, width, out, nullptr);
+  for (int r = 1; r + 1 < num_src; ++r) {
+    CorrelatePass<kTaps, false, false>(src[r], weights[r], taps, width, out, nullptr);
+  }
+  return CorrelatePass<kTaps, false, true>(src[num_src - 1], weights[num_src - 1], taps, width, out,
+                                           moments);
 }
 
 }  // namespace
@@ -166,15 +218,15 @@ THREEDRO_RADAR_KERNEL(RowMoments, CorrelateRowsMoments,
                       (const float* const* src, const float* const* weights, int num_src, int taps,
                        int width, float* out),
                       (src, weights, num_src, taps, width, out)) {
-  // The elements of whole vectors are summed as they are produced (the double adds' latency hides
-  // behind the next block's products), the rest by Finish.
+  // The elements of whole vectors are summed as the last pass produces them (the double adds'
+  // latency hides behind the products), the rest by Finish.
   MomentsSum moments;
   if (taps == 9) {
     CorrelateRowsImpl<9>(src, weights, num_src, taps, width, out, &moments);
   } else {
     CorrelateRowsImpl<0>(src, weights, num_src, taps, width, out, &moments);
   }
-  return moments.Finish(out, width, width / kLanes * kLanes);
+  return moments.Finish(out, width);
 }
 
 namespace {
@@ -243,10 +295,9 @@ __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* 
     mx = mx < a2 ? a2 : mx;
     mx = mx < a3 ? a3 : mx;
   }
-  // The rest (fewer than 4 * kLanes outputs) as CorrelateRowsImpl does it.
-  const float* const srcs[1] = {src + c};
-  const float* const ws[1] = {weights};
-  const float m = CorrelateRowsImpl<kTaps>(srcs, ws, 1, taps, width - c, out + c);
+  // The rest (fewer than 4 * kLanes outputs) as CorrelateRows does it.
+  const float m =
+      CorrelatePass<kTaps, true, true>(src + c, weights, taps, width - c, out + c, nullptr);
   float m0 = 0.0f;
   for (int k = 0; k < kLanes; ++k) m0 = std::max(m0, mx[k]);
   return std::max(m0, m);
@@ -263,9 +314,9 @@ THREEDRO_RADAR_KERNEL(float, CorrelateRowSparse,
 
 THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x, n)) {
   MomentsSum moments;
-  int c = 0;
-  for (; c + 8 <= n; c += 8) moments.Add8(x + c, c == 0);
-  return moments.Finish(x, n, c);
+  moments.shift = x[0];
+  for (int c = 0; c + 8 <= n; c += 8) moments.Add8(x + c);
+  return moments.Finish(x, n);
 }
 
 THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {
