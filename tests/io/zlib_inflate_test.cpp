@@ -665,19 +665,24 @@ TEST(ZlibInflate, ZlibStreamsFromLibpng) {
 // ----- checksums -------------------------------------------------------------------------------
 
 TEST(Adler32, MatchesTheDefinition) {
-  std::mt19937 rng(5);
-  for (size_t n : {0u, 1u, 15u, 16u, 17u, 100u, 5552u, 16384u, 16385u, 100000u}) {
-    for (int fill = 0; fill < 2; ++fill) {
-      Bytes d(n);
-      for (auto& x : d) x = fill ? 255 : static_cast<std::uint8_t>(rng());
-      std::uint32_t a = 1, b = 0;
-      for (std::uint8_t x : d) {
-        a = (a + x) % 65521;
-        b = (b + a) % 65521;
+  // Lengths around the 64-byte AVX2 blocks, the 32 KiB block groups and the SSE2/scalar tails,
+  // in both builds.
+  ForBothBuilds([] {
+    std::mt19937 rng(5);
+    for (size_t n : {0u, 1u, 15u, 16u, 17u, 63u, 64u, 65u, 100u, 127u, 128u, 5552u, 16384u, 16385u,
+                     32767u, 32768u, 32831u, 100000u}) {
+      for (int fill = 0; fill < 2; ++fill) {
+        Bytes d(n);
+        for (auto& x : d) x = fill ? 255 : static_cast<std::uint8_t>(rng());
+        std::uint32_t a = 1, b = 0;
+        for (std::uint8_t x : d) {
+          a = (a + x) % 65521;
+          b = (b + a) % 65521;
+        }
+        EXPECT_EQ(Adler32(d.data(), d.size()), (b << 16) | a) << n << " " << fill;
       }
-      EXPECT_EQ(Adler32(d.data(), d.size()), (b << 16) | a) << n << " " << fill;
     }
-  }
+  });
   // All-255 worst case over a large run (lane overflow would show here).
   Bytes big(3 << 20, 255);
   std::uint64_t a = 1, b = 0;
