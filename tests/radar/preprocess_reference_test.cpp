@@ -14,6 +14,7 @@
 #include "core/radar/gp_interpolation.hpp"
 #include "core/radar/kernel_clones.hpp"
 #include "core/radar/preprocess.hpp"
+#include "core/radar/row_filter.hpp"
 #include "test_support.hpp"
 
 namespace threedro::core {
@@ -286,6 +287,45 @@ TEST(PreprocessReference, GpInterpolateAndRowBlocksBitIdentical) {
       gp.InterpolateRow(rows, i, row.data());
       EXPECT_EQ(std::memcmp(row.data(), want.row(i).data() + 13, row.size() * sizeof(float)), 0)
           << "row " << i;
+    }
+  }
+}
+
+// Blocks of rows loaded by AdvanceRows (only the rows the previous block lacked), as Preprocess
+// walks a thread's rows, give the same rows as the whole-image Interpolate, with and without the
+// fused moments; AdvanceRows on other data (here another mean) reloads.
+TEST(PreprocessReference, GpAdvancedRowBlocksBitIdentical) {
+  const RadarScan s = NoisyScan(41, 777, true, false, false, 11);
+  const GpConfig cfg;
+  const GpChirpInterpolator gp(cfg);
+  for (int parity = 0; parity < 2; ++parity) {
+    MatrixXfRow want, want_other_mean;
+    reference::Interpolate(gp, cfg.half_bins, s.power, parity, 0.1f, 13, 700, &want);
+    reference::Interpolate(gp, cfg.half_bins, s.power, parity, 0.2f, 13, 700, &want_other_mean);
+    for (int block : {1, 3, 7, 16}) {
+      GpChirpRows rows;
+      std::vector<float> row(687);
+      for (int b0 = 0; b0 < 41; b0 += block) {
+        const int b1 = std::min(b0 + block, 41);
+        const bool other = b0 / block == 2;  // one block with another mean
+        const float mean = other ? 0.2f : 0.1f;
+        if (b0 == 0) {
+          gp.LoadRows(s.power, parity, mean, 13, 700, b0, b1, &rows);
+        } else {
+          gp.AdvanceRows(s.power, parity, mean, 13, 700, b0, b1, &rows);
+        }
+        const MatrixXfRow& ref = other ? want_other_mean : want;
+        for (int i = b0; i < b1; ++i) {
+          gp.InterpolateRow(rows, i, row.data());
+          EXPECT_EQ(std::memcmp(row.data(), ref.row(i).data() + 13, row.size() * sizeof(float)), 0)
+              << "block " << block << " row " << i;
+          const RowMoments m = gp.InterpolateRowMoments(rows, i, row.data());
+          const RowMoments m_ref = ComputeRowMoments(ref.row(i).data() + 13, 687);
+          EXPECT_EQ(std::memcmp(row.data(), ref.row(i).data() + 13, row.size() * sizeof(float)), 0);
+          EXPECT_EQ(std::memcmp(&m.mean, &m_ref.mean, sizeof m.mean), 0) << "row " << i;
+          EXPECT_EQ(std::memcmp(&m.var, &m_ref.var, sizeof m.var), 0) << "row " << i;
+        }
+      }
     }
   }
 }

@@ -192,6 +192,24 @@ TEST(Preprocess, RejectsBadInput) {
   nan.power(3, 7) = std::nanf("");
   EXPECT_THROW(Preprocess(nan), DataError);
 
+  // Doppler scans: the window's powers are checked through their sum, the others directly; the
+  // message names the first bad row and bin either way.
+  for (int bin : {0, 91, 92, 3000, 4565, 4566, 4799}) {
+    for (float bad : {std::nanf(""), INFINITY, -INFINITY}) {
+      RadarScan d = ConstantScan(10, 4800, true);  // window [4, 200] m: bins 92 to 4565
+      d.power(6, bin) = bad;
+      d.power(8, 1) = bad;
+      try {
+        Preprocess(d);
+        FAIL() << "expected DataError for bin " << bin;
+      } catch (const DataError& e) {
+        EXPECT_NE(std::string(e.what()).find("row 6, bin " + std::to_string(bin)),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
+
   RadarScan mismatch = ConstantScan(10, 300, false);
   mismatch.azimuths_rad.pop_back();
   EXPECT_THROW(Preprocess(mismatch), DataError);

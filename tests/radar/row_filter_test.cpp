@@ -1,0 +1,232 @@
+// The row kernels against plain loops written in their documented operation order, bit for bit,
+// in both builds (AVX2 and baseline): the fused and sparse forms must give the very bits of the
+// plain ones, since the pipeline's outputs must not change with them.
+#include "core/radar/row_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "core/radar/kernel_clones.hpp"
+
+namespace threedro::core {
+namespace {
+
+// Runs body() with the AVX2 builds off, then on (where the CPU has them).
+template <typename Body>
+void ForEachBuild(const Body& body) {
+  struct Restore {
+    bool was = kernel::Avx2Flag().load();
+    ~Restore() { kernel::Avx2Flag().store(was); }
+  } restore;
+  for (bool avx2 : {false, true}) {
+    kernel::Avx2Flag().store(avx2 && restore.was);
+    SCOPED_TRACE(avx2 ? "avx2 build" : "baseline build");
+    body();
+  }
+}
+
+bool SameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The documented order: each output from +0.0f, sources in order, taps in order.
+float PlainCorrelate(const std::vector<const float*>& src, const std::vector<const float*>& w,
+                     int taps, int width, float* out) {
+  float mx = 0.0f;
+  for (int c = 0; c < width; ++c) {
+    float a = 0.0f;
+    for (size_t r = 0; r < src.size(); ++r) {
+      for (int t = 0; t < taps; ++t) a += w[r][t] * src[r][c + t];
+    }
+    out[c] = a;
+    mx = std::max(mx, a);
+  }
+  return mx;
+}
+
+// ComputeRowMoments' documented order: four interleaved sums of x - x[0], the tail to sum 0.
+RowMoments PlainMoments(const float* x, int n) {
+  const double shift = x[0];
+  double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
+  int c = 0;
+  for (; c + 4 <= n; c += 4) {
+    for (int k = 0; k < 4; ++k) {
+      const double d = x[c + k] - shift;
+      s[k] += d;
+      q[k] += d * d;
+    }
+  }
+  for (; c < n; ++c) {
+    const double d = x[c] - shift;
+    s[0] += d;
+    q[0] += d * d;
+  }
+  const double sum = s[0] + s[1] + s[2] + s[3];
+  const double sq = q[0] + q[1] + q[2] + q[3];
+  RowMoments m;
+  m.mean = shift + sum / n;
+  m.var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
+  return m;
+}
+
+// A thresholded-looking row: runs of zeros (+0.0f and -0.0f) long enough to skip whole blocks,
+// between short bumps, plus a few isolated samples.
+std::vector<float> SparseRow(int n, std::mt19937* rng) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> x(static_cast<size_t>(n), 0.0f);
+  for (int c = 0; c < n; ++c) {
+    const float r = u(*rng);
+    if (r < 0.04f) {
+      for (int d = 0; d < 5 && c + d < n; ++d) x[static_cast<size_t>(c + d)] = u(*rng);
+      c += 4;
+    } else if (r < 0.3f) {
+      x[static_cast<size_t>(c)] = -0.0f;
+    }
+  }
+  return x;
+}
+
+TEST(CorrelateRowSparse, SameBitsAsTheDenseCorrelation) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> uw(-0.5f, 1.0f);
+  ForEachBuild([&] {
+    long skippable = 0;  // blocks of 32 outputs whose 32 + taps - 1 inputs are all zero
+    for (int taps : {1, 3, 9, 11}) {
+      std::vector<float> w(static_cast<size_t>(taps));
+      for (float& v : w) v = uw(rng);
+      for (int width : {1, 7, 8, 31, 32, 33, 40, 64, 65, 100, 257, 4474}) {
+        const std::vector<float> s = SparseRow(width + taps - 1, &rng);
+        for (int c = 0; c + 32 <= width; c += 32) {
+          skippable += std::all_of(s.begin() + c, s.begin() + c + 32 + taps - 1,
+                                   [](float v) { return v == 0.0f; });
+        }
+        std::vector<float> want(static_cast<size_t>(width)), got(want.size(), 7.0f),
+            dense(want.size());
+        const float want_max = PlainCorrelate({s.data()}, {w.data()}, taps, width, want.data());
+        const float got_max = CorrelateRowSparse(s.data(), w.data(), taps, width, got.data());
+        const float* sp = s.data();
+        const float* wp = w.data();
+        const float dense_max = CorrelateRows(&sp, &wp, 1, taps, width, dense.data());
+        EXPECT_TRUE(SameBits(got, want)) << "taps " << taps << " width " << width;
+        EXPECT_TRUE(SameBits(dense, want)) << "taps " << taps << " width " << width;
+        EXPECT_EQ(std::memcmp(&got_max, &want_max, sizeof got_max), 0) << width;
+        EXPECT_EQ(std::memcmp(&dense_max, &want_max, sizeof dense_max), 0) << width;
+      }
+    }
+    EXPECT_GT(skippable, 100);  // the sparse path was taken
+  });
+}
+
+TEST(CorrelateRowSparse, ZerosOfEitherSignGivePlusZero) {
+  ForEachBuild([] {
+    std::vector<float> s(64 + 8, -0.0f), out(64, 1.0f);
+    const std::vector<float> w = {-1.0f, 0.5f, 2.0f, -0.25f, 1.0f, 0.0f, -0.0f, 3.0f, 1.0f};
+    EXPECT_EQ(CorrelateRowSparse(s.data(), w.data(), 9, 64, out.data()), 0.0f);
+    for (float v : out) EXPECT_FALSE(std::signbit(v));
+    EXPECT_TRUE(SameBits(out, std::vector<float>(64, 0.0f)));
+  });
+}
+
+TEST(CorrelateRowsMoments, SameBitsAsCorrelationThenMoments) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-0.3f, 1.0f);
+  ForEachBuild([&] {
+    for (int num_src : {0, 1, 2, 3, 4}) {
+      for (int taps : {1, 5, 9}) {
+        for (int width : {1, 3, 4, 7, 8, 9, 31, 32, 33, 100, 4474}) {
+          std::vector<std::vector<float>> rows(static_cast<size_t>(num_src)),
+              weights(static_cast<size_t>(num_src));
+          std::vector<const float*> src, w;
+          for (int r = 0; r < num_src; ++r) {
+            rows[static_cast<size_t>(r)].resize(static_cast<size_t>(width + taps - 1));
+            weights[static_cast<size_t>(r)].resize(static_cast<size_t>(taps));
+            for (float& v : rows[static_cast<size_t>(r)]) v = u(rng);
+            for (float& v : weights[static_cast<size_t>(r)]) v = u(rng);
+            src.push_back(rows[static_cast<size_t>(r)].data());
+            w.push_back(weights[static_cast<size_t>(r)].data());
+          }
+          std::vector<float> want(static_cast<size_t>(width)), got(want.size(), 9.0f),
+              dense(want.size(), 9.0f);
+          const float want_max = PlainCorrelate(src, w, taps, width, want.data());
+          const RowMoments want_m = PlainMoments(want.data(), width);
+          const RowMoments got_m =
+              CorrelateRowsMoments(src.data(), w.data(), num_src, taps, width, got.data());
+          const float dense_max =
+              CorrelateRows(src.data(), w.data(), num_src, taps, width, dense.data());
+          const RowMoments m = ComputeRowMoments(want.data(), width);
+          const std::string where = "sources " + std::to_string(num_src) + " taps " +
+                                    std::to_string(taps) + " width " + std::to_string(width);
+          EXPECT_TRUE(SameBits(got, want)) << where;
+          EXPECT_TRUE(SameBits(dense, want)) << where;
+          EXPECT_EQ(std::memcmp(&dense_max, &want_max, sizeof want_max), 0) << where;
+          EXPECT_TRUE(SameBits(got_m.mean, want_m.mean) && SameBits(got_m.var, want_m.var))
+              << where;
+          EXPECT_TRUE(SameBits(m.mean, want_m.mean) && SameBits(m.var, want_m.var)) << where;
+        }
+      }
+    }
+  });
+}
+
+TEST(RowKernels, SameBitsAsPlainLoops) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  ForEachBuild([&] {
+    for (int n : {0, 1, 7, 8, 9, 31, 32, 33, 63, 100, 1811}) {
+      std::vector<float> x(static_cast<size_t>(n));
+      for (float& v : x) v = u(rng);
+      // SumRow: eight interleaved sums, the tail to sum 0.
+      double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+      int c = 0;
+      for (; c + 8 <= n; c += 8) {
+        for (int k = 0; k < 8; ++k) s[k] += x[static_cast<size_t>(c + k)];
+      }
+      for (; c < n; ++c) s[0] += x[static_cast<size_t>(c)];
+      const double want_sum = s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7];
+      EXPECT_TRUE(SameBits(SumRow(x.data(), n), want_sum)) << n;
+
+      std::vector<float> want(x.size()), got(x.size(), 5.0f), copy(x.size(), 5.0f);
+      for (size_t k = 0; k < x.size(); ++k) want[k] = std::max(x[k] - 0.25f, 0.0f);
+      SubtractClampRow(x.data(), n, 0.25f, got.data());
+      EXPECT_TRUE(SameBits(got, want)) << n;
+      for (size_t k = 0; k < x.size(); ++k) want[k] = x[k] - 0.375f;
+      SubtractRow(x.data(), n, 0.375f, got.data());
+      EXPECT_TRUE(SameBits(got, want)) << n;
+      for (size_t k = 0; k < x.size(); ++k) want[k] = x[k] * 1.7f;
+      got = x;
+      ScaleRow(got.data(), n, 1.7f);
+      EXPECT_TRUE(SameBits(got, want)) << n;
+      got = x;
+      ScaleRowAndCopy(got.data(), n, 1.7f, copy.data());
+      EXPECT_TRUE(SameBits(got, want) && SameBits(copy, want)) << n;
+
+      EXPECT_TRUE(AllFinite(x.data(), n));
+      got = x;
+      ZeroRow(got.data(), n);
+      EXPECT_TRUE(SameBits(got, std::vector<float>(x.size(), 0.0f)));
+      if (n > 0) {
+        got[static_cast<size_t>(n - 1)] = -0.0f;  // not +0.0f: rewritten
+        ZeroRow(got.data(), n);
+        EXPECT_FALSE(std::signbit(got[static_cast<size_t>(n - 1)]));
+        for (float bad : {std::nanf(""), INFINITY, -INFINITY}) {
+          for (int at : {0, n / 2, n - 1}) {
+            std::vector<float> y = x;
+            y[static_cast<size_t>(at)] = bad;
+            EXPECT_FALSE(AllFinite(y.data(), n)) << n << " at " << at;
+            EXPECT_FALSE(std::isfinite(SumRow(y.data(), n))) << n << " at " << at;
+          }
+        }
+      }
+    }
+  });
+}
+
+}  // namespace
+}  // namespace threedro::core
