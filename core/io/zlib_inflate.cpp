@@ -182,23 +182,24 @@ void MultiLiteralSlots(const std::uint32_t* single, std::uint32_t* table) {
 // literal is looked for only if `triples` (three codes can fit in the root bits).
 __attribute__((target("avx2"))) void MultiLiteralSlotsAvx2(const std::uint32_t* single,
                                                            std::uint32_t* table, bool triples) {
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  // A slot that is not literal has code bits 0, so it "pairs" with itself, which is not literal
+  // either: no separate test of the first entry. Entries of `single` hold at most one literal,
+  // so they are below 2^31 and a signed compare with 2^30 tells literals.
   const __m256i bits = _mm256_set1_epi32(63), byte = _mm256_set1_epi32(0x3fc0);
   const __m256i one = _mm256_set1_epi32(static_cast<int>(kLitOne));
-  const __m256i limit = _mm256_set1_epi32(kLitRootBits + 1), zero = _mm256_setzero_si256();
+  const __m256i not_literal = _mm256_set1_epi32(static_cast<int>(kLitOne - 1));
+  const __m256i limit = _mm256_set1_epi32(kLitRootBits + 1), eight = _mm256_set1_epi32(8);
   const auto base = reinterpret_cast<const int*>(single);
-  for (std::uint32_t i = 0; i < kLitSlots; i += 8) {
+  __m256i index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (std::uint32_t i = 0; i < kLitSlots; i += 8, index = _mm256_add_epi32(index, eight)) {
     const __m256i e1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(single + i));
-    const __m256i lit1 = _mm256_cmpgt_epi32(_mm256_srli_epi32(e1, 30), zero);
     const __m256i len1 = _mm256_and_si256(e1, bits);
-    const __m256i index2 =
-        _mm256_srlv_epi32(_mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), lane), len1);
+    const __m256i index2 = _mm256_srlv_epi32(index, len1);
     const __m256i e2 = _mm256_i32gather_epi32(base, index2, 4);
     const __m256i len2 = _mm256_and_si256(e2, bits);
     const __m256i len12 = _mm256_add_epi32(len1, len2);
-    const __m256i ok2 = _mm256_and_si256(
-        _mm256_and_si256(lit1, _mm256_cmpgt_epi32(_mm256_srli_epi32(e2, 30), zero)),
-        _mm256_cmpgt_epi32(limit, len12));
+    const __m256i ok2 =
+        _mm256_and_si256(_mm256_cmpgt_epi32(e2, not_literal), _mm256_cmpgt_epi32(limit, len12));
     const __m256i pair =
         _mm256_add_epi32(e1, _mm256_add_epi32(_mm256_add_epi32(len2, one),
                                               _mm256_slli_epi32(_mm256_and_si256(e2, byte), 8)));
@@ -209,14 +210,24 @@ __attribute__((target("avx2"))) void MultiLiteralSlotsAvx2(const std::uint32_t* 
     const __m256i index3 = _mm256_srlv_epi32(index2, len2);
     const __m256i e3 = _mm256_i32gather_epi32(base, index3, 4);
     const __m256i len3 = _mm256_and_si256(e3, bits);
-    const __m256i ok3 =
-        _mm256_and_si256(_mm256_and_si256(ok2, _mm256_cmpgt_epi32(_mm256_srli_epi32(e3, 30), zero)),
-                         _mm256_cmpgt_epi32(limit, _mm256_add_epi32(len12, len3)));
+    const __m256i ok3 = _mm256_and_si256(_mm256_and_si256(ok2, _mm256_cmpgt_epi32(e3, not_literal)),
+                                         _mm256_cmpgt_epi32(limit, _mm256_add_epi32(len12, len3)));
     const __m256i triple =
         _mm256_add_epi32(pair, _mm256_add_epi32(_mm256_add_epi32(len3, one),
                                                 _mm256_slli_epi32(_mm256_and_si256(e3, byte), 16)));
     const __m256i r = _mm256_blendv_epi8(_mm256_blendv_epi8(e1, pair, ok2), triple, ok3);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(table + i), r);
+  }
+}
+#endif
+
+#if defined(THREEDRO_INFLATE_X86)
+// CopyEntries for n >= 8, eight entries at a time.
+__attribute__((target("avx2"))) void CopyEntriesAvx2(const std::uint32_t* src, std::uint32_t* dst,
+                                                     std::size_t n) {
+  for (std::size_t i = 0; i < n; i += 8) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i),
+                        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + i)));
   }
 }
 #endif
@@ -274,7 +285,14 @@ void BuildTable(const std::uint8_t* lens, int n, Alphabet alphabet, int root_bit
   int k = 0;
   for (int len = 1; len <= root_bits; ++len) {
     const std::size_t half = std::size_t{1} << (len - 1);
-    CopyEntries(root, root + half, half);
+#if defined(THREEDRO_INFLATE_X86)
+    if (half >= 8 && SimdEnabled()) {
+      CopyEntriesAvx2(root, root + half, half);
+    } else
+#endif
+    {
+      CopyEntries(root, root + half, half);
+    }
     for (; k < num_codes && lens[sorted[k]] == len; ++k) {
       root[rev[k]] = SymbolEntry(alphabet, sorted[k], static_cast<std::uint32_t>(len));
     }
