@@ -68,19 +68,38 @@ float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float*
   return CorrelateRowSparse(s, kernel.data(), static_cast<int>(kernel.size()), n, y);
 }
 
-// Divides by the row maximum (all 0 when it is not positive); with `copy`, also stores the row
-// there.
-void NormalizeByMax(float* row, int n, float mx, float* copy = nullptr) {
+// Blurs s (n samples padded by taps / 2 on each side) into y, then divides y by its maximum (all 0
+// when that is not positive); with `copy`, also stores the result there. The blocks the blur
+// skipped are +0.0f and stay so (0 * scale is +0.0f for a finite scale), so only the blocks it
+// computed are rescaled.
+void BlurAndNormalize(const float* s, int n, const std::vector<float>& kernel, float* y,
+                      float* copy, std::vector<int>* ranges) {
+  ranges->resize(static_cast<size_t>(2 * (n / 32 + 1)));
+  int num_ranges = 0;
+  const float mx = CorrelateRowSparseRanges(s, kernel.data(), static_cast<int>(kernel.size()), n, y,
+                                            copy, ranges->data(), &num_ranges);
   if (!(mx > 0.0f)) {
-    std::fill(row, row + n, 0.0f);
+    std::fill(y, y + n, 0.0f);
     if (copy != nullptr) std::fill(copy, copy + n, 0.0f);
     return;
   }
-  if (copy != nullptr) {
-    ScaleRowAndCopy(row, n, 1.0f / mx, copy);
+  const float scale = 1.0f / mx;
+  if (std::isfinite(scale)) {
+    ScaleRanges(y, ranges->data(), num_ranges, scale, copy);
+  } else if (copy != nullptr) {  // 0 * inf: every element must be multiplied
+    ScaleRowAndCopy(y, n, scale, copy);
   } else {
-    ScaleRow(row, n, 1.0f / mx);
+    ScaleRow(y, n, scale);
   }
+}
+
+// Divides by the row maximum (all 0 when it is not positive).
+void NormalizeByMax(float* row, int n, float mx) {
+  if (!(mx > 0.0f)) {
+    std::fill(row, row + n, 0.0f);
+    return;
+  }
+  ScaleRow(row, n, 1.0f / mx);
 }
 
 }  // namespace
@@ -273,6 +292,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
     out.down.resize(0, 0);
     ForRowBlocks(rows, threads, [&](int r0, int r1) {
       thread_local std::vector<float> padded;
+      thread_local std::vector<int> ranges;
       padded.resize(static_cast<size_t>(cols + 2 * h));
       for (int i = r0; i < r1; ++i) {
         const float* x = scan.power.row(i).data();
@@ -285,7 +305,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
           continue;
         }
         ThresholdIntoPadded(x, cols, threshold, h, padded.data());
-        NormalizeByMax(y, cols, BlurPadded(padded.data(), cols, blur, y));
+        BlurAndNormalize(padded.data(), cols, blur, y, nullptr, &ranges);
       }
     });
     return;
@@ -328,6 +348,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   ForRowBlocks(rows, threads, [&](int r0, int r1) {
     thread_local GpChirpRows chirp[2];  // reused between scans: first touches are costly
     thread_local std::vector<float> padded;
+    thread_local std::vector<int> ranges;
     padded.resize(static_cast<size_t>(n + 2 * h));
     for (int c0 = r0; c0 < r1; c0 += kRowChunk) {
       const int c1 = std::min(c0 + kRowChunk, r1);
@@ -363,7 +384,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
               if (own) std::copy(r, r + n, copy);
             } else {
               ThresholdIntoPadded(r, n, threshold, h, padded.data());
-              NormalizeByMax(r, n, BlurPadded(padded.data(), n, blur, r), copy);
+              BlurAndNormalize(padded.data(), n, blur, r, copy, &ranges);
             }
             std::fill(r, r + hb, 0.0f);
             std::fill(r + n - hb, r + n, 0.0f);

@@ -250,16 +250,34 @@ __attribute__((always_inline)) inline bool AllZeroSpan(const float* x, int n) {
   return (l[0] | l[1] | l[2] | l[3]) == 0;
 }
 
-// CorrelateRowsImpl for one source row, with the blocks of all-zero inputs skipped.
+// Appends [begin, end) to the ranges (pairs of ints), merged with the last one when adjacent.
+__attribute__((always_inline)) inline void AppendRange(int begin, int end, int* ranges, int* n) {
+  if (*n > 0 && ranges[2 * *n - 1] == begin) {
+    ranges[2 * *n - 1] = end;
+    return;
+  }
+  ranges[2 * *n] = begin;
+  ranges[2 * *n + 1] = end;
+  ++*n;
+}
+
+// CorrelateRowsImpl for one source row, with the blocks of all-zero inputs skipped (and, when
+// given, zeroed in zero_copy too); with `ranges`, lists the outputs computed.
 template <int kTaps>
 __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* src,
                                                                    const float* weights,
                                                                    int taps_rt, int width,
-                                                                   float* out) {
+                                                                   float* out, float* zero_copy,
+                                                                   int* ranges, int* num_ranges) {
   const int taps = kTaps > 0 ? kTaps : taps_rt;
   const int span = 4 * kLanes + taps - 1;  // the inputs of one block of 4 * kLanes outputs
+  V8f wv[kTaps > 0 ? kTaps : 1] = {};      // broadcast once (see CorrelatePass)
+  if (kTaps > 0) {
+    for (int t = 0; t < kTaps; ++t) Broadcast(weights[t], &wv[t]);
+  }
   const V8f zero = {};
   V8f mx = {};
+  int nr = 0;
   int c = 0;
   for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
     const float* s = src + c;
@@ -267,11 +285,19 @@ __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* 
       // Every product is a zero and the sum starts from +0.0f, so it stays +0.0f; the maximum,
       // which starts from +0.0f too, is unchanged.
       for (int k = 0; k < 4; ++k) std::memcpy(out + c + k * kLanes, &zero, sizeof zero);
+      if (zero_copy != nullptr) {
+        for (int k = 0; k < 4; ++k) std::memcpy(zero_copy + c + k * kLanes, &zero, sizeof zero);
+      }
       continue;
     }
     V8f a0 = {}, a1 = {}, a2 = {}, a3 = {};
     for (int t = 0; t < taps; ++t) {
-      const float wt = weights[t];
+      V8f wt;
+      if (kTaps > 0) {
+        wt = wv[t];
+      } else {
+        Broadcast(weights[t], &wt);
+      }
       V8f x0, x1, x2, x3;
       std::memcpy(&x0, s + t, sizeof x0);
       std::memcpy(&x1, s + t + kLanes, sizeof x1);
@@ -294,10 +320,13 @@ __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* 
     mx = mx < a1 ? a1 : mx;
     mx = mx < a2 ? a2 : mx;
     mx = mx < a3 ? a3 : mx;
+    if (ranges != nullptr) AppendRange(c, c + 4 * kLanes, ranges, &nr);
   }
   // The rest (fewer than 4 * kLanes outputs) as CorrelateRows does it.
   const float m =
       CorrelatePass<kTaps, true, true>(src + c, weights, taps, width - c, out + c, nullptr);
+  if (ranges != nullptr && c < width) AppendRange(c, width, ranges, &nr);
+  if (num_ranges != nullptr) *num_ranges = nr;
   float m0 = 0.0f;
   for (int k = 0; k < kLanes; ++k) m0 = std::max(m0, mx[k]);
   return std::max(m0, m);
@@ -308,8 +337,20 @@ __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* 
 THREEDRO_RADAR_KERNEL(float, CorrelateRowSparse,
                       (const float* src, const float* weights, int taps, int width, float* out),
                       (src, weights, taps, width, out)) {
-  if (taps == 9) return CorrelateRowSparseImpl<9>(src, weights, taps, width, out);
-  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out);
+  if (taps == 9) {
+    return CorrelateRowSparseImpl<9>(src, weights, taps, width, out, nullptr, nullptr, nullptr);
+  }
+  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out, nullptr, nullptr, nullptr);
+}
+
+THREEDRO_RADAR_KERNEL(float, CorrelateRowSparseRanges,
+                      (const float* src, const float* weights, int taps, int width, float* out,
+                       float* zero_copy, int* ranges, int* num_ranges),
+                      (src, weights, taps, width, out, zero_copy, ranges, num_ranges)) {
+  if (taps == 9) {
+    return CorrelateRowSparseImpl<9>(src, weights, taps, width, out, zero_copy, ranges, num_ranges);
+  }
+  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out, zero_copy, ranges, num_ranges);
 }
 
 THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x, n)) {
@@ -444,6 +485,20 @@ THREEDRO_RADAR_KERNEL(void, ScaleRowAndCopy, (float* x, int n, float scale, floa
     }
   }
   for (; c < n; ++c) copy[c] = x[c] *= scale;
+}
+
+THREEDRO_RADAR_KERNEL(void, ScaleRanges,
+                      (float* x, const int* ranges, int num_ranges, float scale, float* copy),
+                      (x, ranges, num_ranges, scale, copy)) {
+  for (int k = 0; k < num_ranges; ++k) {
+    const int begin = ranges[2 * k];
+    const int n = ranges[2 * k + 1] - begin;
+    if (copy != nullptr) {
+      ScaleRowAndCopyBody(x + begin, n, scale, copy + begin);
+    } else {
+      ScaleRowBody(x + begin, n, scale);
+    }
+  }
 }
 
 }  // namespace threedro::core

@@ -19,6 +19,12 @@ float CorrelateRows(const float* const* src, const float* const* weights, int nu
 // then a zero and the sum starts from +0.0f, so it is +0.0f. weights must be finite. For the range
 // blur of a thresholded row, whose blocks are mostly zero (~87 % of 32 bins on Boreas-RT).
 float CorrelateRowSparse(const float* src, const float* weights, int taps, int width, float* out);
+// CorrelateRowSparse that also stores +0.0f into zero_copy[block] for each skipped block (unless
+// zero_copy is null) and lists the outputs it computed, the only ones that can be nonzero, as
+// ranges [ranges[2 k], ranges[2 k + 1]), k < *num_ranges, increasing, adjacent ones merged.
+// ranges needs room for 2 * (width / 32 + 1) ints.
+float CorrelateRowSparseRanges(const float* src, const float* weights, int taps, int width,
+                               float* out, float* zero_copy, int* ranges, int* num_ranges);
 
 // Row mean and unbiased variance in double as ThresholdRow has always computed them: four
 // interleaved partial sums (element c goes to sum c % 4, the tail to sum 0) of x - x[0] and of
@@ -57,5 +63,7 @@ void ZeroRow(float* x, int n);
 void ScaleRow(float* x, int n, float scale);
 // The same, also storing the scaled row into copy[0, n) (the registered image's row).
 void ScaleRowAndCopy(float* x, int n, float scale, float* copy);
+// ScaleRow (copy null) or ScaleRowAndCopy over the ranges of CorrelateRowSparseRanges only.
+void ScaleRanges(float* x, const int* ranges, int num_ranges, float scale, float* copy);
 
 }  // namespace threedro::core
