@@ -68,16 +68,10 @@ float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float*
   return CorrelateRowSparse(s, kernel.data(), static_cast<int>(kernel.size()), n, y);
 }
 
-// Blurs s (n samples padded by taps / 2 on each side) into y, then divides y by its maximum (all 0
-// when that is not positive); with `copy`, also stores the result there. The blocks the blur
-// skipped are +0.0f and stay so (0 * scale is +0.0f for a finite scale), so only the blocks it
-// computed are rescaled.
-void BlurAndNormalize(const float* s, int n, const std::vector<float>& kernel, float* y,
-                      float* copy, std::vector<int>* ranges) {
-  ranges->resize(static_cast<size_t>(2 * (n / 32 + 1)));
-  int num_ranges = 0;
-  const float mx = CorrelateRowSparseRanges(s, kernel.data(), static_cast<int>(kernel.size()), n, y,
-                                            copy, ranges->data(), &num_ranges);
+// Divides y (a blur's output: +0.0f outside the ranges it computed, as copy is there) by mx (all
+// 0 when mx is not positive), also storing the result into copy when that is not null. Only the
+// computed ranges are rescaled: 0 * scale is +0.0f for a finite scale.
+void NormalizeRanges(float* y, int n, float mx, float* copy, const int* ranges, int num_ranges) {
   if (!(mx > 0.0f)) {
     std::fill(y, y + n, 0.0f);
     if (copy != nullptr) std::fill(copy, copy + n, 0.0f);
@@ -85,12 +79,22 @@ void BlurAndNormalize(const float* s, int n, const std::vector<float>& kernel, f
   }
   const float scale = 1.0f / mx;
   if (std::isfinite(scale)) {
-    ScaleRanges(y, ranges->data(), num_ranges, scale, copy);
+    ScaleRanges(y, ranges, num_ranges, scale, copy);
   } else if (copy != nullptr) {  // 0 * inf: every element must be multiplied
     ScaleRowAndCopy(y, n, scale, copy);
   } else {
     ScaleRow(y, n, scale);
   }
+}
+
+// Blurs s (n samples padded by taps / 2 on each side) into y, then NormalizeRanges.
+void BlurAndNormalize(const float* s, int n, const std::vector<float>& kernel, float* y,
+                      float* copy, std::vector<int>* ranges) {
+  ranges->resize(static_cast<size_t>(2 * (n / 32 + 1)));
+  int num_ranges = 0;
+  const float mx = CorrelateRowSparseRanges(s, kernel.data(), static_cast<int>(kernel.size()), n, y,
+                                            copy, ranges->data(), &num_ranges);
+  NormalizeRanges(y, n, mx, copy, ranges->data(), num_ranges);
 }
 
 // Divides by the row maximum (all 0 when it is not positive).
@@ -347,9 +351,12 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   // chirp are also the registered image. Rows are independent once their chirp rows are loaded.
   ForRowBlocks(rows, threads, [&](int r0, int r1) {
     thread_local GpChirpRows chirp[2];  // reused between scans: first touches are costly
-    thread_local std::vector<float> padded;
+    // The GP row padded by reflection for the blur, and the blur's clamped inputs.
+    thread_local std::vector<float> padded, clamped;
     thread_local std::vector<int> ranges;
     padded.resize(static_cast<size_t>(n + 2 * h));
+    clamped.resize(padded.size());
+    ranges.resize(static_cast<size_t>(2 * (n / 32 + 1)));
     for (int c0 = r0; c0 < r1; c0 += kRowChunk) {
       const int c1 = std::min(c0 + kRowChunk, r1);
       for (int which = 0; which < 2; ++which) {
@@ -376,15 +383,27 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
             std::fill(r, r + n, 0.0f);
             if (own) std::fill(copy, copy + n, 0.0f);
           } else {
-            const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, r);
-            const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
             if (h == 0) {
+              const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, r);
+              const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
               SubtractClampRow(r, n, threshold, r);
               NormalizeRowMax(r, 0, n);
               if (own) std::copy(r, r + n, copy);
             } else {
-              ThresholdIntoPadded(r, n, threshold, h, padded.data());
-              BlurAndNormalize(padded.data(), n, blur, r, copy, &ranges);
+              // The GP row into the padded buffer, then threshold, clamp and blur in one pass
+              // into the image row (blocks whose inputs all clamp to zero are skipped).
+              float* g = padded.data() + h;
+              const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, g);
+              const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
+              for (int k = 0; k < h; ++k) {
+                padded[static_cast<size_t>(k)] = g[Reflect(k - h, n)];
+                padded[static_cast<size_t>(n + h + k)] = g[Reflect(n + k, n)];
+              }
+              int num_ranges = 0;
+              const float mx = ThresholdCorrelateRowRanges(
+                  padded.data(), threshold, blur.data(), config.blur_taps, n, r, copy,
+                  clamped.data(), ranges.data(), &num_ranges);
+              NormalizeRanges(r, n, mx, copy, ranges.data(), num_ranges);
             }
             std::fill(r, r + hb, 0.0f);
             std::fill(r + n - hb, r + n, 0.0f);

@@ -439,6 +439,113 @@ THREEDRO_RADAR_KERNEL(void, SubtractRow, (const float* x, int n, float value, fl
   for (; c < n; ++c) y[c] = x[c] - value;
 }
 
+namespace {
+
+// Whether x[0, n) are all <= threshold (n >= kLanes; a NaN is not), over vectors that may overlap
+// at the end.
+__attribute__((always_inline)) inline bool AllAtMost(const float* x, int n, const V8f& t) {
+  V8u le = ~V8u{};
+  int k = 0;
+  for (; k + kLanes < n; k += kLanes) {
+    V8f v;
+    std::memcpy(&v, x + k, sizeof v);
+    le &= (V8u)(v <= t);
+  }
+  V8f v;
+  std::memcpy(&v, x + n - kLanes, sizeof v);
+  le &= (V8u)(v <= t);
+  V4l l;
+  std::memcpy(&l, &le, sizeof l);
+  return (l[0] & l[1] & l[2] & l[3]) == -1;
+}
+
+template <int kTaps>
+__attribute__((always_inline)) inline float ThresholdCorrelateImpl(
+    const float* x, float threshold, const float* weights, int taps_rt, int width, float* out,
+    float* zero_copy, float* scratch, int* ranges, int* num_ranges) {
+  const int taps = kTaps > 0 ? kTaps : taps_rt;
+  const int span = 4 * kLanes + taps - 1;  // the inputs of one block of 4 * kLanes outputs
+  V8f wv[kTaps > 0 ? kTaps : 1] = {};      // broadcast once (see CorrelatePass)
+  if (kTaps > 0) {
+    for (int t = 0; t < kTaps; ++t) Broadcast(weights[t], &wv[t]);
+  }
+  V8f thr;
+  Broadcast(threshold, &thr);
+  const V8f zero = {};
+  V8f mx = {};
+  int nr = 0;
+  int c = 0;
+  for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
+    if (AllAtMost(x + c, span, thr)) {  // every input clamps to a zero
+      for (int k = 0; k < 4; ++k) std::memcpy(out + c + k * kLanes, &zero, sizeof zero);
+      if (zero_copy != nullptr) {
+        for (int k = 0; k < 4; ++k) std::memcpy(zero_copy + c + k * kLanes, &zero, sizeof zero);
+      }
+      continue;
+    }
+    // Clamped inputs of this block (a neighbour may have stored some of them already, the same).
+    SubtractClampRowBody(x + c, span, threshold, scratch + c);
+    const float* s = scratch + c;
+    V8f a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (int t = 0; t < taps; ++t) {
+      V8f wt;
+      if (kTaps > 0) {
+        wt = wv[t];
+      } else {
+        Broadcast(weights[t], &wt);
+      }
+      V8f x0, x1, x2, x3;
+      std::memcpy(&x0, s + t, sizeof x0);
+      std::memcpy(&x1, s + t + kLanes, sizeof x1);
+      std::memcpy(&x2, s + t + 2 * kLanes, sizeof x2);
+      std::memcpy(&x3, s + t + 3 * kLanes, sizeof x3);
+      const V8f p0 = wt * x0;
+      const V8f p1 = wt * x1;
+      const V8f p2 = wt * x2;
+      const V8f p3 = wt * x3;
+      a0 += p0;
+      a1 += p1;
+      a2 += p2;
+      a3 += p3;
+    }
+    std::memcpy(out + c, &a0, sizeof a0);
+    std::memcpy(out + c + kLanes, &a1, sizeof a1);
+    std::memcpy(out + c + 2 * kLanes, &a2, sizeof a2);
+    std::memcpy(out + c + 3 * kLanes, &a3, sizeof a3);
+    mx = mx < a0 ? a0 : mx;
+    mx = mx < a1 ? a1 : mx;
+    mx = mx < a2 ? a2 : mx;
+    mx = mx < a3 ? a3 : mx;
+    if (ranges != nullptr) AppendRange(c, c + 4 * kLanes, ranges, &nr);
+  }
+  float m = 0.0f;
+  for (int k = 0; k < kLanes; ++k) m = std::max(m, mx[k]);
+  if (c < width) {
+    SubtractClampRowBody(x + c, width - c + taps - 1, threshold, scratch + c);
+    const float mt =
+        CorrelatePass<kTaps, true, true>(scratch + c, weights, taps, width - c, out + c, nullptr);
+    m = std::max(m, mt);
+    if (ranges != nullptr) AppendRange(c, width, ranges, &nr);
+  }
+  if (num_ranges != nullptr) *num_ranges = nr;
+  return m;
+}
+
+}  // namespace
+
+THREEDRO_RADAR_KERNEL(float, ThresholdCorrelateRowRanges,
+                      (const float* x, float threshold, const float* weights, int taps, int width,
+                       float* out, float* zero_copy, float* scratch, int* ranges, int* num_ranges),
+                      (x, threshold, weights, taps, width, out, zero_copy, scratch, ranges,
+                       num_ranges)) {
+  if (taps == 9) {
+    return ThresholdCorrelateImpl<9>(x, threshold, weights, taps, width, out, zero_copy, scratch,
+                                     ranges, num_ranges);
+  }
+  return ThresholdCorrelateImpl<0>(x, threshold, weights, taps, width, out, zero_copy, scratch,
+                                   ranges, num_ranges);
+}
+
 THREEDRO_RADAR_KERNEL(void, ZeroRow, (float* x, int n), (x, n)) {
   V8u bits = {};
   int c = 0;

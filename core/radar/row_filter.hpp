@@ -26,6 +26,14 @@ float CorrelateRowSparse(const float* src, const float* weights, int taps, int w
 float CorrelateRowSparseRanges(const float* src, const float* weights, int taps, int width,
                                float* out, float* zero_copy, int* ranges, int* num_ranges);
 
+// SubtractClampRow(x, width + taps - 1, threshold, s) then CorrelateRowSparseRanges(s, ...), the
+// same bits, in one pass: a block whose inputs are all <= threshold (all clamp to a zero) is
+// skipped without clamping them; the others' inputs are clamped into scratch (room for
+// width + taps - 1 floats) and correlated from there. Returns the maximum of out and 0.
+float ThresholdCorrelateRowRanges(const float* x, float threshold, const float* weights, int taps,
+                                  int width, float* out, float* zero_copy, float* scratch,
+                                  int* ranges, int* num_ranges);
+
 // Row mean and unbiased variance in double as ThresholdRow has always computed them: four
 // interleaved partial sums (element c goes to sum c % 4, the tail to sum 0) of x - x[0] and of
 // its square, combined as s0 + s1 + s2 + s3. n >= 1.

@@ -162,6 +162,56 @@ TEST(CorrelateRowSparse, SameBitsAsTheDenseCorrelation) {
   });
 }
 
+TEST(ThresholdCorrelateRowRanges, SameBitsAsClampThenCorrelate) {
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), uw(0.0f, 1.0f);
+  ForEachBuild([&] {
+    long skippable = 0;
+    for (int taps : {1, 3, 9, 11}) {
+      std::vector<float> w(static_cast<size_t>(taps));
+      for (float& v : w) v = uw(rng);
+      for (int width : {1, 7, 8, 31, 32, 33, 40, 64, 65, 100, 257, 4474}) {
+        // Mostly below the threshold (0.5), some samples exactly at it, short bumps above it.
+        std::vector<float> x = SparseRow(width + taps - 1, &rng);
+        for (float& v : x) {
+          v = v > 0.0f ? 0.5f + v : (u(rng) < 0.05f ? 0.5f : 0.5f * u(rng));
+        }
+        std::vector<float> clamped(x.size());
+        SubtractClampRow(x.data(), static_cast<int>(x.size()), 0.5f, clamped.data());
+        for (int c = 0; c + 32 <= width; c += 32) {
+          skippable += std::all_of(clamped.begin() + c, clamped.begin() + c + 32 + taps - 1,
+                                   [](float v) { return v == 0.0f; });
+        }
+        std::vector<float> want(static_cast<size_t>(width)), got(want.size(), 7.0f),
+            zero_copy(want.size(), 7.0f), scratch(x.size(), 3.0f);
+        const float want_max =
+            PlainCorrelate({clamped.data()}, {w.data()}, taps, width, want.data());
+        std::vector<int> ranges(static_cast<size_t>(2 * (width / 32 + 1)));
+        int num_ranges = -1;
+        const float got_max = ThresholdCorrelateRowRanges(
+            x.data(), 0.5f, w.data(), taps, width, got.data(), zero_copy.data(), scratch.data(),
+            ranges.data(), &num_ranges);
+        EXPECT_TRUE(SameBits(got, want)) << "taps " << taps << " width " << width;
+        EXPECT_EQ(std::memcmp(&got_max, &want_max, sizeof want_max), 0) << width;
+        std::vector<char> listed(want.size(), 0);
+        for (int k = 0; k < num_ranges; ++k) {
+          for (int c = ranges[static_cast<size_t>(2 * k)];
+               c < ranges[static_cast<size_t>(2 * k + 1)]; ++c) {
+            listed[static_cast<size_t>(c)] = 1;
+          }
+        }
+        for (size_t c = 0; c < want.size(); ++c) {
+          if (!listed[c]) {
+            EXPECT_TRUE(want[c] == 0.0f && !std::signbit(want[c])) << c;
+            EXPECT_TRUE(zero_copy[c] == 0.0f && !std::signbit(zero_copy[c])) << c;
+          }
+        }
+      }
+    }
+    EXPECT_GT(skippable, 100);
+  });
+}
+
 TEST(CorrelateRowSparse, ZerosOfEitherSignGivePlusZero) {
   ForEachBuild([] {
     std::vector<float> s(64 + 8, -0.0f), out(64, 1.0f);
