@@ -52,16 +52,6 @@ int Reflect(int i, int n) {
 
 namespace {
 
-// Thresholds x[0, n) into s[h, h + n) and fills the h samples on each side by reflection, so
-// that the blur is a plain correlation of s with the kernel.
-void ThresholdIntoPadded(const float* x, int n, float threshold, int h, float* s) {
-  SubtractClampRow(x, n, threshold, s + h);
-  for (int i = 0; i < h; ++i) {
-    s[i] = s[h + Reflect(i - h, n)];
-    s[n + h + i] = s[h + Reflect(n + i, n)];
-  }
-}
-
 // Blurs s (n samples padded by taps / 2 on each side) into y; returns the maximum of y and 0.
 // The thresholded rows are mostly zero, which CorrelateRowSparse skips.
 float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float* y) {
@@ -85,16 +75,6 @@ void NormalizeRanges(float* y, int n, float mx, float* copy, const int* ranges, 
   } else {
     ScaleRow(y, n, scale);
   }
-}
-
-// Blurs s (n samples padded by taps / 2 on each side) into y, then NormalizeRanges.
-void BlurAndNormalize(const float* s, int n, const std::vector<float>& kernel, float* y,
-                      float* copy, std::vector<int>* ranges) {
-  ranges->resize(static_cast<size_t>(2 * (n / 32 + 1)));
-  int num_ranges = 0;
-  const float mx = CorrelateRowSparseRanges(s, kernel.data(), static_cast<int>(kernel.size()), n, y,
-                                            copy, ranges->data(), &num_ranges);
-  NormalizeRanges(y, n, mx, copy, ranges->data(), num_ranges);
 }
 
 // Divides by the row maximum (all 0 when it is not positive).
@@ -295,9 +275,11 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
     out.up.resize(0, 0);
     out.down.resize(0, 0);
     ForRowBlocks(rows, threads, [&](int r0, int r1) {
-      thread_local std::vector<float> padded;
+      thread_local std::vector<float> padded, clamped;
       thread_local std::vector<int> ranges;
       padded.resize(static_cast<size_t>(cols + 2 * h));
+      clamped.resize(padded.size());
+      ranges.resize(static_cast<size_t>(2 * (cols / 32 + 1)));
       for (int i = r0; i < r1; ++i) {
         const float* x = scan.power.row(i).data();
         float* y = out.image.row(i).data();
@@ -308,8 +290,18 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
           NormalizeRowMax(y, 0, cols);
           continue;
         }
-        ThresholdIntoPadded(x, cols, threshold, h, padded.data());
-        BlurAndNormalize(padded.data(), cols, blur, y, nullptr, &ranges);
+        // The row padded by reflection, then threshold, clamp and blur in one pass (a copy costs
+        // less than a clamping pass, and the blocks that clamp to all zeros are skipped).
+        std::copy(x, x + cols, padded.data() + h);
+        for (int k = 0; k < h; ++k) {
+          padded[static_cast<size_t>(k)] = x[Reflect(k - h, cols)];
+          padded[static_cast<size_t>(cols + h + k)] = x[Reflect(cols + k, cols)];
+        }
+        int num_ranges = 0;
+        const float mx = ThresholdCorrelateRowRanges(padded.data(), threshold, blur.data(),
+                                                     config.blur_taps, cols, y, nullptr,
+                                                     clamped.data(), ranges.data(), &num_ranges);
+        NormalizeRanges(y, cols, mx, nullptr, ranges.data(), num_ranges);
       }
     });
     return;

@@ -261,75 +261,29 @@ __attribute__((always_inline)) inline void AppendRange(int begin, int end, int* 
   ++*n;
 }
 
-// CorrelateRowsImpl for one source row, with the blocks of all-zero inputs skipped (and, when
-// given, zeroed in zero_copy too); with `ranges`, lists the outputs computed.
+// CorrelateRowsImpl for one source row, with the blocks of all-zero inputs skipped.
 template <int kTaps>
 __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* src,
                                                                    const float* weights,
                                                                    int taps_rt, int width,
-                                                                   float* out, float* zero_copy,
-                                                                   int* ranges, int* num_ranges) {
+                                                                   float* out) {
   const int taps = kTaps > 0 ? kTaps : taps_rt;
   const int span = 4 * kLanes + taps - 1;  // the inputs of one block of 4 * kLanes outputs
-  V8f wv[kTaps > 0 ? kTaps : 1] = {};      // broadcast once (see CorrelatePass)
-  if (kTaps > 0) {
-    for (int t = 0; t < kTaps; ++t) Broadcast(weights[t], &wv[t]);
-  }
   const V8f zero = {};
-  V8f mx = {};
-  int nr = 0;
+  float m = 0.0f;
   int c = 0;
   for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
-    const float* s = src + c;
-    if (AllZeroSpan(s, span)) {
+    if (AllZeroSpan(src + c, span)) {
       // Every product is a zero and the sum starts from +0.0f, so it stays +0.0f; the maximum,
       // which starts from +0.0f too, is unchanged.
       for (int k = 0; k < 4; ++k) std::memcpy(out + c + k * kLanes, &zero, sizeof zero);
-      if (zero_copy != nullptr) {
-        for (int k = 0; k < 4; ++k) std::memcpy(zero_copy + c + k * kLanes, &zero, sizeof zero);
-      }
       continue;
     }
-    V8f a0 = {}, a1 = {}, a2 = {}, a3 = {};
-    for (int t = 0; t < taps; ++t) {
-      V8f wt;
-      if (kTaps > 0) {
-        wt = wv[t];
-      } else {
-        Broadcast(weights[t], &wt);
-      }
-      V8f x0, x1, x2, x3;
-      std::memcpy(&x0, s + t, sizeof x0);
-      std::memcpy(&x1, s + t + kLanes, sizeof x1);
-      std::memcpy(&x2, s + t + 2 * kLanes, sizeof x2);
-      std::memcpy(&x3, s + t + 3 * kLanes, sizeof x3);
-      const V8f p0 = wt * x0;
-      const V8f p1 = wt * x1;
-      const V8f p2 = wt * x2;
-      const V8f p3 = wt * x3;
-      a0 += p0;
-      a1 += p1;
-      a2 += p2;
-      a3 += p3;
-    }
-    std::memcpy(out + c, &a0, sizeof a0);
-    std::memcpy(out + c + kLanes, &a1, sizeof a1);
-    std::memcpy(out + c + 2 * kLanes, &a2, sizeof a2);
-    std::memcpy(out + c + 3 * kLanes, &a3, sizeof a3);
-    mx = mx < a0 ? a0 : mx;
-    mx = mx < a1 ? a1 : mx;
-    mx = mx < a2 ? a2 : mx;
-    mx = mx < a3 ? a3 : mx;
-    if (ranges != nullptr) AppendRange(c, c + 4 * kLanes, ranges, &nr);
+    m = std::max(
+        m, CorrelatePass<kTaps, true, true>(src + c, weights, taps, 4 * kLanes, out + c, nullptr));
   }
-  // The rest (fewer than 4 * kLanes outputs) as CorrelateRows does it.
-  const float m =
-      CorrelatePass<kTaps, true, true>(src + c, weights, taps, width - c, out + c, nullptr);
-  if (ranges != nullptr && c < width) AppendRange(c, width, ranges, &nr);
-  if (num_ranges != nullptr) *num_ranges = nr;
-  float m0 = 0.0f;
-  for (int k = 0; k < kLanes; ++k) m0 = std::max(m0, mx[k]);
-  return std::max(m0, m);
+  return std::max(
+      m, CorrelatePass<kTaps, true, true>(src + c, weights, taps, width - c, out + c, nullptr));
 }
 
 }  // namespace
@@ -337,20 +291,8 @@ __attribute__((always_inline)) inline float CorrelateRowSparseImpl(const float* 
 THREEDRO_RADAR_KERNEL(float, CorrelateRowSparse,
                       (const float* src, const float* weights, int taps, int width, float* out),
                       (src, weights, taps, width, out)) {
-  if (taps == 9) {
-    return CorrelateRowSparseImpl<9>(src, weights, taps, width, out, nullptr, nullptr, nullptr);
-  }
-  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out, nullptr, nullptr, nullptr);
-}
-
-THREEDRO_RADAR_KERNEL(float, CorrelateRowSparseRanges,
-                      (const float* src, const float* weights, int taps, int width, float* out,
-                       float* zero_copy, int* ranges, int* num_ranges),
-                      (src, weights, taps, width, out, zero_copy, ranges, num_ranges)) {
-  if (taps == 9) {
-    return CorrelateRowSparseImpl<9>(src, weights, taps, width, out, zero_copy, ranges, num_ranges);
-  }
-  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out, zero_copy, ranges, num_ranges);
+  if (taps == 9) return CorrelateRowSparseImpl<9>(src, weights, taps, width, out);
+  return CorrelateRowSparseImpl<0>(src, weights, taps, width, out);
 }
 
 THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x, n)) {

@@ -19,17 +19,13 @@ float CorrelateRows(const float* const* src, const float* const* weights, int nu
 // then a zero and the sum starts from +0.0f, so it is +0.0f. weights must be finite. For the range
 // blur of a thresholded row, whose blocks are mostly zero (~87 % of 32 bins on Boreas-RT).
 float CorrelateRowSparse(const float* src, const float* weights, int taps, int width, float* out);
-// CorrelateRowSparse that also stores +0.0f into zero_copy[block] for each skipped block (unless
-// zero_copy is null) and lists the outputs it computed, the only ones that can be nonzero, as
-// ranges [ranges[2 k], ranges[2 k + 1]), k < *num_ranges, increasing, adjacent ones merged.
-// ranges needs room for 2 * (width / 32 + 1) ints.
-float CorrelateRowSparseRanges(const float* src, const float* weights, int taps, int width,
-                               float* out, float* zero_copy, int* ranges, int* num_ranges);
-
-// SubtractClampRow(x, width + taps - 1, threshold, s) then CorrelateRowSparseRanges(s, ...), the
-// same bits, in one pass: a block whose inputs are all <= threshold (all clamp to a zero) is
-// skipped without clamping them; the others' inputs are clamped into scratch (room for
-// width + taps - 1 floats) and correlated from there. Returns the maximum of out and 0.
+// SubtractClampRow(x, width + taps - 1, threshold, s) then CorrelateRowSparse(s, ...), the same
+// bits, in one pass: a block of 32 outputs whose inputs are all <= threshold (all clamp to a zero)
+// is stored as +0.0f without clamping them, and +0.0f is stored into zero_copy there too (unless
+// it is null); the others' inputs are clamped into scratch (room for width + taps - 1 floats) and
+// correlated from there. Lists the outputs it computed, the only ones that can be nonzero, as
+// ranges [ranges[2 k], ranges[2 k + 1]), k < *num_ranges, increasing, adjacent ones merged
+// (room for 2 * (width / 32 + 1) ints). Returns the maximum of out and 0.
 float ThresholdCorrelateRowRanges(const float* x, float threshold, const float* weights, int taps,
                                   int width, float* out, float* zero_copy, float* scratch,
                                   int* ranges, int* num_ranges);
@@ -71,7 +67,7 @@ void ZeroRow(float* x, int n);
 void ScaleRow(float* x, int n, float scale);
 // The same, also storing the scaled row into copy[0, n) (the registered image's row).
 void ScaleRowAndCopy(float* x, int n, float scale, float* copy);
-// ScaleRow (copy null) or ScaleRowAndCopy over the ranges of CorrelateRowSparseRanges only.
+// ScaleRow (copy null) or ScaleRowAndCopy over the ranges of ThresholdCorrelateRowRanges only.
 void ScaleRanges(float* x, const int* ranges, int num_ranges, float scale, float* copy);
 
 }  // namespace threedro::core

@@ -118,44 +118,6 @@ TEST(CorrelateRowSparse, SameBitsAsTheDenseCorrelation) {
         EXPECT_TRUE(SameBits(dense, want)) << "taps " << taps << " width " << width;
         EXPECT_EQ(std::memcmp(&got_max, &want_max, sizeof got_max), 0) << width;
         EXPECT_EQ(std::memcmp(&dense_max, &want_max, sizeof dense_max), 0) << width;
-
-        // The ranges form: the same outputs; outside the listed ranges the outputs are +0.0f and
-        // zero_copy was zeroed, inside it is untouched; scaling the ranges only is scaling all.
-        std::vector<float> ranged(want.size(), 7.0f), zero_copy(want.size(), 7.0f);
-        std::vector<int> ranges(static_cast<size_t>(2 * (width / 32 + 1)));
-        int num_ranges = -1;
-        const float ranged_max =
-            CorrelateRowSparseRanges(s.data(), w.data(), taps, width, ranged.data(),
-                                     zero_copy.data(), ranges.data(), &num_ranges);
-        EXPECT_TRUE(SameBits(ranged, want)) << "taps " << taps << " width " << width;
-        EXPECT_EQ(std::memcmp(&ranged_max, &want_max, sizeof want_max), 0);
-        std::vector<char> listed(want.size(), 0);
-        for (int k = 0; k < num_ranges; ++k) {
-          const int b = ranges[static_cast<size_t>(2 * k)];
-          const int e = ranges[static_cast<size_t>(2 * k + 1)];
-          ASSERT_TRUE(0 <= b && b < e && e <= width) << b << " " << e;
-          if (k > 0) {
-            EXPECT_GT(b, ranges[static_cast<size_t>(2 * k - 1)]);  // increasing, merged
-          }
-          for (int c = b; c < e; ++c) listed[static_cast<size_t>(c)] = 1;
-        }
-        for (size_t c = 0; c < want.size(); ++c) {
-          if (listed[c]) {
-            EXPECT_EQ(zero_copy[c], 7.0f) << c;
-          } else {
-            EXPECT_TRUE(want[c] == 0.0f && !std::signbit(want[c])) << c;
-            EXPECT_TRUE(zero_copy[c] == 0.0f && !std::signbit(zero_copy[c])) << c;
-          }
-        }
-        if (want_max > 0.0f) {
-          std::vector<float> all = want, copy_all(want.size()), part = want, copy_part = zero_copy;
-          ScaleRowAndCopy(all.data(), width, 1.0f / want_max, copy_all.data());
-          ScaleRanges(part.data(), ranges.data(), num_ranges, 1.0f / want_max, copy_part.data());
-          EXPECT_TRUE(SameBits(part, all) && SameBits(copy_part, copy_all)) << width;
-          part = want;
-          ScaleRanges(part.data(), ranges.data(), num_ranges, 1.0f / want_max, nullptr);
-          EXPECT_TRUE(SameBits(part, all)) << width;
-        }
       }
     }
     EXPECT_GT(skippable, 100);  // the sparse path was taken
@@ -201,10 +163,22 @@ TEST(ThresholdCorrelateRowRanges, SameBitsAsClampThenCorrelate) {
           }
         }
         for (size_t c = 0; c < want.size(); ++c) {
-          if (!listed[c]) {
+          if (listed[c]) {
+            EXPECT_EQ(zero_copy[c], 7.0f) << c;  // left to the scaling
+          } else {
             EXPECT_TRUE(want[c] == 0.0f && !std::signbit(want[c])) << c;
             EXPECT_TRUE(zero_copy[c] == 0.0f && !std::signbit(zero_copy[c])) << c;
           }
+        }
+        // Scaling the ranges only is scaling the whole row, with or without the copy.
+        if (want_max > 0.0f) {
+          std::vector<float> all = want, copy_all(want.size()), part = got, copy_part = zero_copy;
+          ScaleRowAndCopy(all.data(), width, 1.0f / want_max, copy_all.data());
+          ScaleRanges(part.data(), ranges.data(), num_ranges, 1.0f / want_max, copy_part.data());
+          EXPECT_TRUE(SameBits(part, all) && SameBits(copy_part, copy_all)) << width;
+          part = got;
+          ScaleRanges(part.data(), ranges.data(), num_ranges, 1.0f / want_max, nullptr);
+          EXPECT_TRUE(SameBits(part, all)) << width;
         }
       }
     }
