@@ -305,6 +305,17 @@ THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x
 THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {
   V4d lo = {}, hi = {};
   int c = 0;
+  for (; c + 16 <= n; c += 16) {  // two groups of 8 per iteration, added in order
+    V4d f0, f1, f2, f3;
+    ToV4d(x + c, &f0);
+    ToV4d(x + c + 4, &f1);
+    ToV4d(x + c + 8, &f2);
+    ToV4d(x + c + 12, &f3);
+    lo += f0;
+    hi += f1;
+    lo += f2;
+    hi += f3;
+  }
   for (; c + 8 <= n; c += 8) {
     V4d f0, f1;
     ToV4d(x + c, &f0);
