@@ -128,6 +128,12 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
   Get(root, "solver", "function_tolerance", path, &c.solver.function_tolerance);
   Get(root, "solver", "ascent_function_tolerance", path, &c.solver.ascent_function_tolerance);
   Get(root, "solver", "parameter_tolerance", path, &c.solver.parameter_tolerance);
+  Get(root, "solver", "max_line_search_step_iterations", path,
+      &c.solver.max_line_search_step_iterations);
+  Get(root, "solver", "eigenvalue_bfgs_scaling", path, &c.solver.eigenvalue_bfgs_scaling);
+  if (c.solver.max_line_search_step_iterations < 1) {
+    throw core::ConfigError(path + ": solver: max_line_search_step_iterations must be >= 1");
+  }
   return c;
 }
 

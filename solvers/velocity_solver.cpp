@@ -22,6 +22,8 @@ SolveReport SolveLbfgs(std::unique_ptr<ceres::FirstOrderFunction> f, double* x,
   options.gradient_tolerance = c.gradient_tolerance;
   options.parameter_tolerance = 1e-8;
   options.logging_type = ceres::SILENT;
+  options.max_num_line_search_step_size_iterations = c.max_line_search_step_iterations;
+  options.use_approximate_eigenvalue_bfgs_scaling = c.eigenvalue_bfgs_scaling;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, x, &summary);
   SolveReport r;

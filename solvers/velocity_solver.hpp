@@ -23,6 +23,12 @@ struct VelocitySolverConfig {
   double ascent_function_tolerance = 1e-6;  // gradient ascent: the reference's cost_tol
   double parameter_tolerance = 1e-5;        // gradient ascent: stop when the step falls below this
   double gradient_tolerance = 1e-10;        // lbfgs
+  // lbfgs line search. Ceres' defaults are 20 and false; these cut the objective evaluations by
+  // 25-30 % at the same accuracy on six simulated sequences (docs/performance.md, "Solver line
+  // search"). At rest the score has a kink at v = 0 where no step decreases the cost: the line
+  // search then gives up after these many trial steps instead of 20.
+  int max_line_search_step_iterations = 4;  // max_num_line_search_step_size_iterations
+  bool eigenvalue_bfgs_scaling = true;      // use_approximate_eigenvalue_bfgs_scaling
   int threads = 1;                          // of an objective evaluation (ObjectiveInputs::threads)
 };
 

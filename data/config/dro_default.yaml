@@ -39,3 +39,5 @@ solver:                      # (threedro)
   function_tolerance: 1.0e-5 # lbfgs: relative cost change (docs/performance.md, "Solver tolerance")
   ascent_function_tolerance: 1.0e-6 # gradient_ascent: the reference's cost_tol
   parameter_tolerance: 1.0e-5
+  max_line_search_step_iterations: 4 # lbfgs: trial steps per line search (Ceres: 20)
+  eigenvalue_bfgs_scaling: true      # lbfgs: Ceres' approximate eigenvalue scaling (Ceres: off)

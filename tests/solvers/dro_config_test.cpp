@@ -106,6 +106,17 @@ TEST(DroConfig, DefaultFileHasTheBuiltInSolverTolerances) {
   EXPECT_EQ(file.solver.function_tolerance, built_in.solver.function_tolerance);
   EXPECT_EQ(file.solver.ascent_function_tolerance, built_in.solver.ascent_function_tolerance);
   EXPECT_EQ(file.solver.parameter_tolerance, built_in.solver.parameter_tolerance);
+  EXPECT_EQ(file.solver.max_line_search_step_iterations,
+            built_in.solver.max_line_search_step_iterations);
+  EXPECT_EQ(file.solver.eigenvalue_bfgs_scaling, built_in.solver.eigenvalue_bfgs_scaling);
+  const DroConfig ceres_defaults = LoadDroConfig(
+      Write(d, "ls.yaml",
+            "solver:\n  max_line_search_step_iterations: 20\n  eigenvalue_bfgs_scaling: false\n"));
+  EXPECT_EQ(ceres_defaults.solver.max_line_search_step_iterations, 20);
+  EXPECT_FALSE(ceres_defaults.solver.eigenvalue_bfgs_scaling);
+  EXPECT_THROW(
+      LoadDroConfig(Write(d, "bad.yaml", "solver:\n  max_line_search_step_iterations: 0\n")),
+      core::ConfigError);
   EXPECT_EQ(LoadDroConfig(Write(d, "t.yaml", "solver:\n  ascent_function_tolerance: 2.0e-7\n"))
                 .solver.ascent_function_tolerance,
             2e-7);

@@ -33,6 +33,33 @@ TEST(VelocitySolver, LbfgsFindsThePeak) {
   EXPECT_GT(r.iterations, 0);
 }
 
+// A peak with a kink at the origin, like the score at rest: no step from it decreases the cost.
+struct Kink {
+  template <typename T>
+  bool operator()(const T* x, T* cost) const {
+    using std::abs;
+    cost[0] = abs(x[0] - 0.1) + 2.0 * abs(x[1] + 0.2) - 10.0;
+    return true;
+  }
+};
+
+TEST(VelocitySolver, LbfgsGivesUpAtAKinkAfterTheConfiguredTrialSteps) {
+  auto evaluations = [](int step_iterations) {
+    double x[2] = {0.1, -0.2};
+    VelocitySolverConfig c;
+    c.max_line_search_step_iterations = step_iterations;
+    const SolveReport r =
+        SolveVelocity(std::make_unique<ceres::AutoDiffFirstOrderFunction<Kink, 2>>(new Kink), x, c);
+    EXPECT_DOUBLE_EQ(x[0], 0.1);
+    EXPECT_DOUBLE_EQ(x[1], -0.2);
+    EXPECT_EQ(r.final_cost, r.initial_cost);
+    return r.evaluations;
+  };
+  const int few = evaluations(4), ceres_default = evaluations(20);
+  EXPECT_LE(few, 2 + 4) << "the initial point, at most 4 trial steps, 1 spare";
+  EXPECT_GT(ceres_default, few);
+}
+
 TEST(VelocitySolver, ReferenceGradientAscentFindsThePeak) {
   double x[2] = {8.0, 0.0};
   VelocitySolverConfig c;
