@@ -14,6 +14,7 @@ namespace {
 
 SolveReport SolveLbfgs(std::unique_ptr<ceres::FirstOrderFunction> f, double* x,
                        const VelocitySolverConfig& c) {
+  const int n = f->NumParameters();
   ceres::GradientProblem problem(f.release());
   ceres::GradientProblemSolver::Options options;
   options.line_search_direction_type = ceres::LBFGS;
@@ -23,7 +24,10 @@ SolveReport SolveLbfgs(std::unique_ptr<ceres::FirstOrderFunction> f, double* x,
   options.parameter_tolerance = 1e-8;
   options.logging_type = ceres::SILENT;
   options.max_num_line_search_step_size_iterations = c.max_line_search_step_iterations;
-  options.use_approximate_eigenvalue_bfgs_scaling = c.eigenvalue_bfgs_scaling;
+  // One scalar initial Hessian suits parameters of one unit: the planar velocity alone. With the
+  // no-gyro state's yaw rate it misjudged the scale and stopped a bootstrap 1 m/s short
+  // (SyntheticDro.NoGyroModeRecoversVelocityAndYawRate).
+  options.use_approximate_eigenvalue_bfgs_scaling = c.eigenvalue_bfgs_scaling && n == 2;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, x, &summary);
   SolveReport r;

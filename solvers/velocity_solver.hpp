@@ -28,8 +28,9 @@ struct VelocitySolverConfig {
   // search"). At rest the score has a kink at v = 0 where no step decreases the cost: the line
   // search then gives up after these many trial steps instead of 20.
   int max_line_search_step_iterations = 4;  // max_num_line_search_step_size_iterations
-  bool eigenvalue_bfgs_scaling = true;      // use_approximate_eigenvalue_bfgs_scaling
-  int threads = 1;                          // of an objective evaluation (ObjectiveInputs::threads)
+  // use_approximate_eigenvalue_bfgs_scaling; applied to the 2-parameter (velocity) problems only.
+  bool eigenvalue_bfgs_scaling = true;
+  int threads = 1;  // of an objective evaluation (ObjectiveInputs::threads)
 };
 
 struct SolveReport {
