@@ -63,24 +63,47 @@ void ThresholdIntoPadded(const float* x, int n, float threshold, int h, float* s
 }
 
 // Blurs s (n samples padded by taps / 2 on each side) into y; returns the maximum of y and 0.
+// The thresholded rows are mostly zero, which CorrelateRowSparse skips.
 float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float* y) {
-  const float* k = kernel.data();
-  return CorrelateRows(&s, &k, 1, static_cast<int>(kernel.size()), n, y);
+  return CorrelateRowSparse(s, kernel.data(), static_cast<int>(kernel.size()), n, y);
 }
 
-// Divides by the row maximum (all 0 when it is not positive); with `copy`, also stores the row
-// there.
-void NormalizeByMax(float* row, int n, float mx, float* copy = nullptr) {
+// Divides y (a blur's output: +0.0f outside the ranges it computed, as copy is there) by mx (all
+// 0 when mx is not positive), also storing the result into copy when that is not null. Only the
+// computed ranges are rescaled: 0 * scale is +0.0f for a finite scale.
+void NormalizeRanges(float* y, int n, float mx, float* copy, const int* ranges, int num_ranges) {
   if (!(mx > 0.0f)) {
-    std::fill(row, row + n, 0.0f);
+    std::fill(y, y + n, 0.0f);
     if (copy != nullptr) std::fill(copy, copy + n, 0.0f);
     return;
   }
-  if (copy != nullptr) {
-    ScaleRowAndCopy(row, n, 1.0f / mx, copy);
+  const float scale = 1.0f / mx;
+  if (std::isfinite(scale)) {
+    ScaleRanges(y, ranges, num_ranges, scale, copy);
+  } else if (copy != nullptr) {  // 0 * inf: every element must be multiplied
+    ScaleRowAndCopy(y, n, scale, copy);
   } else {
-    ScaleRow(row, n, 1.0f / mx);
+    ScaleRow(y, n, scale);
   }
+}
+
+// Blurs s (n samples padded by taps / 2 on each side) into y, then NormalizeRanges.
+void BlurAndNormalize(const float* s, int n, const std::vector<float>& kernel, float* y,
+                      float* copy, std::vector<int>* ranges) {
+  ranges->resize(static_cast<size_t>(2 * (n / 32 + 1)));
+  int num_ranges = 0;
+  const float mx = CorrelateRowSparseRanges(s, kernel.data(), static_cast<int>(kernel.size()), n, y,
+                                            copy, ranges->data(), &num_ranges);
+  NormalizeRanges(y, n, mx, copy, ranges->data(), num_ranges);
+}
+
+// Divides by the row maximum (all 0 when it is not positive).
+void NormalizeByMax(float* row, int n, float mx) {
+  if (!(mx > 0.0f)) {
+    std::fill(row, row + n, 0.0f);
+    return;
+  }
+  ScaleRow(row, n, 1.0f / mx);
 }
 
 }  // namespace
@@ -232,14 +255,22 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
 
   // First pass: every power finite, and (Doppler) each row's sum over the window for the chirp
   // means. Summing per row and then over rows in order gives the same double whatever the
-  // thread count (and, for powers read from a PNG, the same as one serial sum: SumRow).
+  // thread count (and, for powers read from a PNG, the same as one serial sum: SumRow). The
+  // window's sum is finite exactly when its powers are (a double cannot overflow summing fewer
+  // than 2^970 floats), so only the bins outside it need AllFinite.
   std::vector<double> row_sum(static_cast<size_t>(rows), 0.0);
   std::vector<char> row_ok(static_cast<size_t>(rows), 1);
   ForRowBlocks(rows, threads, [&](int r0, int r1) {
     for (int i = r0; i < r1; ++i) {
       const float* p = scan.power.row(i).data();
-      row_ok[static_cast<size_t>(i)] = AllFinite(p, cols);
-      if (doppler && end > begin) row_sum[static_cast<size_t>(i)] = SumRow(p + begin, end - begin);
+      if (doppler && end > begin) {
+        const double sum = SumRow(p + begin, end - begin);
+        row_sum[static_cast<size_t>(i)] = sum;
+        row_ok[static_cast<size_t>(i)] =
+            std::isfinite(sum) && AllFinite(p, begin) && AllFinite(p + end, cols - end);
+      } else {
+        row_ok[static_cast<size_t>(i)] = AllFinite(p, cols);
+      }
     }
   });
   if (std::find(row_ok.begin(), row_ok.end(), 0) != row_ok.end()) ThrowFirstNonFinitePower(scan);
@@ -265,6 +296,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
     out.down.resize(0, 0);
     ForRowBlocks(rows, threads, [&](int r0, int r1) {
       thread_local std::vector<float> padded;
+      thread_local std::vector<int> ranges;
       padded.resize(static_cast<size_t>(cols + 2 * h));
       for (int i = r0; i < r1; ++i) {
         const float* x = scan.power.row(i).data();
@@ -277,7 +309,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
           continue;
         }
         ThresholdIntoPadded(x, cols, threshold, h, padded.data());
-        NormalizeByMax(y, cols, BlurPadded(padded.data(), cols, blur, y));
+        BlurAndNormalize(padded.data(), cols, blur, y, nullptr, &ranges);
       }
     });
     return;
@@ -319,13 +351,21 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   // chirp are also the registered image. Rows are independent once their chirp rows are loaded.
   ForRowBlocks(rows, threads, [&](int r0, int r1) {
     thread_local GpChirpRows chirp[2];  // reused between scans: first touches are costly
-    thread_local std::vector<float> padded;
+    // The GP row padded by reflection for the blur, and the blur's clamped inputs.
+    thread_local std::vector<float> padded, clamped;
+    thread_local std::vector<int> ranges;
     padded.resize(static_cast<size_t>(n + 2 * h));
+    clamped.resize(padded.size());
+    ranges.resize(static_cast<size_t>(2 * (n / 32 + 1)));
     for (int c0 = r0; c0 < r1; c0 += kRowChunk) {
       const int c1 = std::min(c0 + kRowChunk, r1);
       for (int which = 0; which < 2; ++which) {
         const int parity = which == 0 ? up_parity : 1 - up_parity;
-        gp.LoadRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+        if (c0 == r0) {  // rows left from another block or scan are not this block's
+          gp.LoadRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+        } else {
+          gp.AdvanceRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+        }
       }
       for (int i = c0; i < c1; ++i) {
         const bool edge = i < hr || i >= rows - hr;  // GP rows without neighbours on both sides
@@ -343,16 +383,27 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
             std::fill(r, r + n, 0.0f);
             if (own) std::fill(copy, copy + n, 0.0f);
           } else {
-            gp.InterpolateRow(chirp[which], i, r);
-            const RowMoments m = ComputeRowMoments(r, n);
-            const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
             if (h == 0) {
+              const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, r);
+              const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
               SubtractClampRow(r, n, threshold, r);
               NormalizeRowMax(r, 0, n);
               if (own) std::copy(r, r + n, copy);
             } else {
-              ThresholdIntoPadded(r, n, threshold, h, padded.data());
-              NormalizeByMax(r, n, BlurPadded(padded.data(), n, blur, r), copy);
+              // The GP row into the padded buffer, then threshold, clamp and blur in one pass
+              // into the image row (blocks whose inputs all clamp to zero are skipped).
+              float* g = padded.data() + h;
+              const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, g);
+              const auto threshold = static_cast<float>(0.0 + config.std_factor * std::sqrt(m.var));
+              for (int k = 0; k < h; ++k) {
+                padded[static_cast<size_t>(k)] = g[Reflect(k - h, n)];
+                padded[static_cast<size_t>(n + h + k)] = g[Reflect(n + k, n)];
+              }
+              int num_ranges = 0;
+              const float mx = ThresholdCorrelateRowRanges(
+                  padded.data(), threshold, blur.data(), config.blur_taps, n, r, copy,
+                  clamped.data(), ranges.data(), &num_ranges);
+              NormalizeRanges(r, n, mx, copy, ranges.data(), num_ranges);
             }
             std::fill(r, r + hb, 0.0f);
             std::fill(r + n - hb, r + n, 0.0f);

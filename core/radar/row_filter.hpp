@@ -14,6 +14,26 @@ namespace threedro::core {
 float CorrelateRows(const float* const* src, const float* const* weights, int num_src, int taps,
                     int width, float* out);
 
+// CorrelateRows for one source row (num_src = 1), the same bits, but each block of outputs whose
+// inputs are all zeros (of either sign) is stored as +0.0f without multiplying: every product is
+// then a zero and the sum starts from +0.0f, so it is +0.0f. weights must be finite. For the range
+// blur of a thresholded row, whose blocks are mostly zero (~87 % of 32 bins on Boreas-RT).
+float CorrelateRowSparse(const float* src, const float* weights, int taps, int width, float* out);
+// CorrelateRowSparse that also stores +0.0f into zero_copy[block] for each skipped block (unless
+// zero_copy is null) and lists the outputs it computed, the only ones that can be nonzero, as
+// ranges [ranges[2 k], ranges[2 k + 1]), k < *num_ranges, increasing, adjacent ones merged.
+// ranges needs room for 2 * (width / 32 + 1) ints.
+float CorrelateRowSparseRanges(const float* src, const float* weights, int taps, int width,
+                               float* out, float* zero_copy, int* ranges, int* num_ranges);
+
+// SubtractClampRow(x, width + taps - 1, threshold, s) then CorrelateRowSparseRanges(s, ...), the
+// same bits, in one pass: a block whose inputs are all <= threshold (all clamp to a zero) is
+// skipped without clamping them; the others' inputs are clamped into scratch (room for
+// width + taps - 1 floats) and correlated from there. Returns the maximum of out and 0.
+float ThresholdCorrelateRowRanges(const float* x, float threshold, const float* weights, int taps,
+                                  int width, float* out, float* zero_copy, float* scratch,
+                                  int* ranges, int* num_ranges);
+
 // Row mean and unbiased variance in double as ThresholdRow has always computed them: four
 // interleaved partial sums (element c goes to sum c % 4, the tail to sum 0) of x - x[0] and of
 // its square, combined as s0 + s1 + s2 + s3. n >= 1.
@@ -22,6 +42,11 @@ struct RowMoments {
   double var = 0.0;
 };
 RowMoments ComputeRowMoments(const float* x, int n);
+
+// CorrelateRows (width >= 1), also returning ComputeRowMoments(out, width) (the same bits),
+// summed while the row is produced instead of in a second pass.
+RowMoments CorrelateRowsMoments(const float* const* src, const float* const* weights, int num_src,
+                                int taps, int width, float* out);
 
 // Sum of x[0, n) in double, as eight interleaved partial sums (element c to sum c % 8, the tail
 // to sum 0) combined in order. For powers read from a PNG (multiples of 2^-31 in [0, 1]) and
@@ -34,6 +59,8 @@ bool AllFinite(const float* x, int n);
 
 // y[c] = max(x[c] - threshold, 0.0f) for c in [0, n); y may equal x.
 void SubtractClampRow(const float* x, int n, float threshold, float* y);
+// y[c] = x[c] - value for c in [0, n); y may equal x.
+void SubtractRow(const float* x, int n, float value, float* y);
 
 // Sets x[0, n) to +0.0f, writing only when some element is not already +0.0f: a recycled
 // buffer's out-of-window bins are zero already, and reading them costs about half the memory
@@ -44,5 +71,7 @@ void ZeroRow(float* x, int n);
 void ScaleRow(float* x, int n, float scale);
 // The same, also storing the scaled row into copy[0, n) (the registered image's row).
 void ScaleRowAndCopy(float* x, int n, float scale, float* copy);
+// ScaleRow (copy null) or ScaleRowAndCopy over the ranges of CorrelateRowSparseRanges only.
+void ScaleRanges(float* x, const int* ranges, int num_ranges, float scale, float* copy);
 
 }  // namespace threedro::core
