@@ -39,8 +39,12 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
   const int j1 = std::min(
       N - 1,
       static_cast<int>(std::floor((config.max_range_m - scan.range_offset_m) / scan.resolution_m)));
-  px.range_m.reserve(static_cast<size_t>(M) * 64);
-  px.psi.reserve(static_cast<size_t>(M) * 64);
+  // A quarter of the window's bins: real and simulated scans keep 10-20 % of them, so the arrays
+  // grow at most once (each growth copied them and zero-filled the new part).
+  const size_t expected =
+      static_cast<size_t>(M) * static_cast<size_t>(std::max(0, j1 + 1 - j0)) / 4;
+  px.range_m.reserve(expected);
+  px.psi.reserve(expected);
   std::vector<int> row_bins(static_cast<size_t>(std::max(0, j1 + 1 - j0)));
   for (int i = 0; i < M; ++i) {
     const double a = scan.azimuths_rad[i];

@@ -36,6 +36,12 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
   // A row's pixels are collected into scratch first and appended in one go: pushing them one at
   // a time was most of the set-up.
   std::vector<int> row_bins(static_cast<size_t>(std::max(0, end - begin)));
+  // An eighth of the window's bins (scans keep 5-10 % of them): at most one growth instead of
+  // some twenty doublings, each copying the arrays.
+  const size_t expected = static_cast<size_t>(rows) * row_bins.size() / 8;
+  bins_.reserve(expected);
+  weights_.reserve(expected);
+  rows_.reserve(static_cast<size_t>(rows));
   for (int i = 0; i < rows; ++i) {
     Row row;
     const double a = scan.azimuths_rad[static_cast<size_t>(i)];
