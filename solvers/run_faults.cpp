@@ -51,12 +51,13 @@ RunFaultsConfig RunFaultsConfigFromYaml(const YAML::Node& root, const std::strin
 ScanStream::ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config)
     : seq_(seq), n_(std::min(n, seq.num_scans())), config_(config) {}
 
-std::optional<StreamedScan> ScanStream::Next() {
+std::optional<StreamedScan> ScanStream::Next(core::RadarScan* reuse) {
   int run = 0;
+  StreamedScan s;
+  if (reuse != nullptr) std::swap(s.scan, *reuse);
   while (next_ < n_) {
     const size_t i = next_++;
     try {
-      StreamedScan s;
       s.index = i;
       seq_.LoadScan(i, &s.scan);
       s.skipped_before = run;

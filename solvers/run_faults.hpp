@@ -57,7 +57,9 @@ class ScanStream {
   ScanStream(const core::Sequence& seq, size_t n, const RunFaultsConfig& config);
   // The next readable scan, or nullopt at the end. Throws the scan's DataError under fail, or a
   // DataError naming the last file when more than max_consecutive_corrupt_scans are unreadable.
-  std::optional<StreamedScan> Next();
+  // `reuse` (may be null): a scan that is no longer needed; its buffers are decoded into (the
+  // same shape allocates nothing) and it is left empty.
+  std::optional<StreamedScan> Next(core::RadarScan* reuse = nullptr);
   const std::vector<SkippedScan>& skipped() const { return skipped_; }
 
  private:

@@ -42,6 +42,9 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
     double wait_s = 0.0;    // time this loop waited for the scan's decode (and preparation)
   };
   Fetched cur, ahead, after;
+  // The raw scan last processed: the next decode reuses its 11 MB of buffers. Fresh ones are
+  // first touched by the decoder, which cost the first scans of a run 40-80 ms each.
+  core::RadarScan spare;
   // With prefetch, the worker joins the pipeline's map update once its own work is done.
   core::SharedLoop shared;
   struct Detach {
@@ -104,7 +107,7 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
         try {
           if (ahead.scan) {
             dro->PrepareAhead(ahead.scan->scan, &ahead.prepared);
-            after.scan = stream.Next();
+            after.scan = stream.Next(&spare);
           }
         } catch (...) {
           ahead_error = std::current_exception();
@@ -135,13 +138,15 @@ SequenceRunStats RunSequence(const core::Sequence& seq, DroPipeline* dro,
       dro->Process(scan, imu);
       if (ahead.scan) {
         t = Clock::now();
-        after.scan = stream.Next();
+        std::swap(spare, cur.scan->scan);  // processed: its buffers are free
+        after.scan = stream.Next(&spare);
         after.wait_s = seconds(t);
       }
     }
     report_skipped();
     ++stats.num_processed;
     std::swap(after.prepared, cur.prepared);  // recycled buffers for the scan prepared next
+    if (options.prefetch && cur.scan) std::swap(spare, cur.scan->scan);  // for the next decode
     cur = std::move(ahead);
     ahead = std::move(after);
     after.scan.reset();

@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/io/csv_io.hpp"
+#include "core/io/sequence.hpp"
 #include "test_support.hpp"
 
 namespace threedro::testing {
@@ -118,6 +119,40 @@ TEST_F(RunFaultsTest, CorruptScanIsSkippedByDefaultAndBridged) {
     EXPECT_LT(dp.norm(), 0.25) << "scan " << clean[i].scan_us;
     ++j;
   }
+}
+
+// A processed scan handed back to the stream is decoded into: the same scan as a fresh decode, in
+// the same memory; a corrupt scan in between is still skipped.
+TEST_F(RunFaultsTest, StreamDecodesIntoAReusedScan) {
+  const fs::path seq_dir = Copy();
+  const auto scans = Scans(seq_dir);
+  Truncate(scans[2]);
+  const core::Sequence seq = core::Sequence::Open(seq_dir.string());
+  solvers::ScanStream fresh(seq, 5, {});
+  solvers::ScanStream reusing(seq, 5, {});
+  core::RadarScan spare;
+  for (size_t expected : {0u, 1u, 3u, 4u}) {
+    const std::optional<solvers::StreamedScan> a = fresh.Next();
+    const float* before = spare.power.data();
+    std::optional<solvers::StreamedScan> b = reusing.Next(&spare);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->index, expected);
+    EXPECT_EQ(b->index, expected);
+    EXPECT_EQ(b->skipped_before, a->skipped_before);
+    if (before != nullptr) {
+      EXPECT_EQ(b->scan.power.data(), before) << "scan " << expected;
+    }
+    EXPECT_EQ(spare.power.size(), 0) << "the reused scan is left empty";
+    EXPECT_EQ(b->scan.stamp_us, a->scan.stamp_us);
+    EXPECT_EQ(b->scan.azimuth_times_us, a->scan.azimuth_times_us);
+    EXPECT_EQ(b->scan.encoders, a->scan.encoders);
+    EXPECT_EQ(b->scan.byte10, a->scan.byte10);
+    EXPECT_EQ(b->scan.source, a->scan.source);
+    EXPECT_TRUE(b->scan.power == a->scan.power);
+    std::swap(spare, b->scan);  // processed: back to the stream
+  }
+  EXPECT_FALSE(reusing.Next(&spare));
+  EXPECT_EQ(reusing.skipped().size(), 1u);
 }
 
 TEST_F(RunFaultsTest, CorruptScanFailsOnRequestAndWritesNothing) {
