@@ -15,6 +15,7 @@
 #include "core/radar/kernel_clones.hpp"
 #include "core/radar/preprocess.hpp"
 #include "core/radar/row_filter.hpp"
+#include "radar/plain_moments.hpp"
 #include "test_support.hpp"
 
 namespace threedro::core {
@@ -25,26 +26,8 @@ namespace reference {
 void ThresholdRow(float* row, int begin, int end, double std_factor, bool subtract_mean) {
   const int n = end - begin;
   if (n <= 0) return;
-  const float* x = row + begin;
-  const double shift = x[0];
-  double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
-  int c = 0;
-  for (; c + 4 <= n; c += 4) {
-    for (int k = 0; k < 4; ++k) {
-      const double d = x[c + k] - shift;
-      s[k] += d;
-      q[k] += d * d;
-    }
-  }
-  for (; c < n; ++c) {
-    const double d = x[c] - shift;
-    s[0] += d;
-    q[0] += d * d;
-  }
-  const double sum = s[0] + s[1] + s[2] + s[3];
-  const double sq = q[0] + q[1] + q[2] + q[3];
-  const double mean = shift + sum / n;
-  const double var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
+  const RowMoments m = threedro::testing::PlainMoments(row + begin, n);
+  const double mean = m.mean, var = m.var;
   const float threshold =
       static_cast<float>((subtract_mean ? mean : 0.0) + std_factor * std::sqrt(var));
   for (int k = begin; k < end; ++k) row[k] = std::max(row[k] - threshold, 0.0f);

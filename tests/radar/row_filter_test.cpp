@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/radar/kernel_clones.hpp"
+#include "radar/plain_moments.hpp"
 
 namespace threedro::core {
 namespace {
@@ -49,31 +50,6 @@ float PlainCorrelate(const std::vector<const float*>& src, const std::vector<con
     mx = std::max(mx, a);
   }
   return mx;
-}
-
-// ComputeRowMoments' documented order: four interleaved sums of x - x[0], the tail to sum 0.
-RowMoments PlainMoments(const float* x, int n) {
-  const double shift = x[0];
-  double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
-  int c = 0;
-  for (; c + 4 <= n; c += 4) {
-    for (int k = 0; k < 4; ++k) {
-      const double d = x[c + k] - shift;
-      s[k] += d;
-      q[k] += d * d;
-    }
-  }
-  for (; c < n; ++c) {
-    const double d = x[c] - shift;
-    s[0] += d;
-    q[0] += d * d;
-  }
-  const double sum = s[0] + s[1] + s[2] + s[3];
-  const double sq = q[0] + q[1] + q[2] + q[3];
-  RowMoments m;
-  m.mean = shift + sum / n;
-  m.var = n > 1 ? std::max(0.0, (sq - sum * sum / n) / (n - 1)) : 0.0;
-  return m;
 }
 
 // A thresholded-looking row: runs of zeros (+0.0f and -0.0f) long enough to skip whole blocks,
@@ -217,7 +193,7 @@ TEST(CorrelateRowsMoments, SameBitsAsCorrelationThenMoments) {
           std::vector<float> want(static_cast<size_t>(width)), got(want.size(), 9.0f),
               dense(want.size(), 9.0f);
           const float want_max = PlainCorrelate(src, w, taps, width, want.data());
-          const RowMoments want_m = PlainMoments(want.data(), width);
+          const RowMoments want_m = threedro::testing::PlainMoments(want.data(), width);
           const RowMoments got_m =
               CorrelateRowsMoments(src.data(), w.data(), num_src, taps, width, got.data());
           const float dense_max =
