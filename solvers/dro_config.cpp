@@ -2,6 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <iterator>
+
 #include "core/error.hpp"
 
 namespace threedro::solvers {
@@ -123,6 +126,24 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
   Get(root, "direct", "loss_scale", path, &c.loss_params.scale);
   Get(root, "direct", "update_margin", path, &c.map_update_margin_m);
 
+  // The solver section is threedro's own (the reference's files have none), so a key it does not
+  // know is a typo, not a reference key to pass over: say so instead of ignoring it.
+  if (const YAML::Node solver = root["solver"]; solver && solver.IsMap()) {
+    static const char* const kKnown[] = {"method",
+                                         "max_iterations",
+                                         "function_tolerance",
+                                         "ascent_function_tolerance",
+                                         "parameter_tolerance",
+                                         "max_line_search_step_iterations",
+                                         "eigenvalue_bfgs_scaling"};
+    for (const auto& kv : solver) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(std::begin(kKnown), std::end(kKnown), key) != std::end(kKnown)) continue;
+      std::string known;
+      for (const char* k : kKnown) known += std::string(known.empty() ? "" : ", ") + k;
+      throw core::ConfigError(path + ": solver: unknown key '" + key + "' (known: " + known + ")");
+    }
+  }
   Get(root, "solver", "method", path, &c.solver.method);
   Get(root, "solver", "max_iterations", path, &c.solver.max_iterations);
   Get(root, "solver", "function_tolerance", path, &c.solver.function_tolerance);

@@ -114,6 +114,14 @@ TEST(DroConfig, DefaultFileHasTheBuiltInSolverTolerances) {
             "solver:\n  max_line_search_step_iterations: 20\n  eigenvalue_bfgs_scaling: false\n"));
   EXPECT_EQ(ceres_defaults.solver.max_line_search_step_iterations, 20);
   EXPECT_FALSE(ceres_defaults.solver.eigenvalue_bfgs_scaling);
+  try {
+    LoadDroConfig(Write(d, "typo.yaml", "solver:\n  eigenvalue_bfgs_scalling: false\n"));
+    ADD_FAILURE() << "a mistyped solver key must not be ignored";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("typo.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("eigenvalue_bfgs_scalling"), std::string::npos)
+        << e.what();
+  }
   EXPECT_THROW(
       LoadDroConfig(Write(d, "bad.yaml", "solver:\n  max_line_search_step_iterations: 0\n")),
       core::ConfigError);
