@@ -115,9 +115,8 @@ int RunDro() {
   int degraded = 0;
   core::Pose2 T_world_0;
   log << "# threedro run " << seq.name() << "\n# scan_us,vx_mps,vy_mps,yaw_rate_radps,iterations,"
-      << "evaluations,final_cost,degraded,direct_pixels,doppler_pixels,preprocess_s,setup_s,solve_"
-         "s,map_s,"
-      << "termination\n";
+      << "evaluations,final_cost,degraded,direct_pixels,doppler_pixels,"
+      << "preprocess_s,setup_s,solve_s,map_s,termination\n";
   dro.SetCallback([&](const solvers::ScanResult& r) {
     velocities.push_back(solvers::VelocityRecordOf(r));
     if (poses.empty()) T_world_0 = r.T_world_stamp;

@@ -3,7 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <iterator>
+#include <string>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -127,31 +128,28 @@ DroConfig LoadDroConfig(const std::string& path, DroConfig c) {
   Get(root, "direct", "update_margin", path, &c.map_update_margin_m);
 
   // The solver section is threedro's own (the reference's files have none), so a key it does not
-  // know is a typo, not a reference key to pass over: say so instead of ignoring it.
-  if (const YAML::Node solver = root["solver"]; solver && solver.IsMap()) {
-    static const char* const kKnown[] = {"method",
-                                         "max_iterations",
-                                         "function_tolerance",
-                                         "ascent_function_tolerance",
-                                         "parameter_tolerance",
-                                         "max_line_search_step_iterations",
-                                         "eigenvalue_bfgs_scaling"};
-    for (const auto& kv : solver) {
+  // know is a typo, not a reference key to pass over: it is an error instead of being ignored.
+  std::vector<std::string> solver_keys;
+  const auto solver = [&](const char* key, auto* out) {
+    solver_keys.push_back(key);
+    Get(root, "solver", key, path, out);
+  };
+  solver("method", &c.solver.method);
+  solver("max_iterations", &c.solver.max_iterations);
+  solver("function_tolerance", &c.solver.function_tolerance);
+  solver("ascent_function_tolerance", &c.solver.ascent_function_tolerance);
+  solver("parameter_tolerance", &c.solver.parameter_tolerance);
+  solver("max_line_search_step_iterations", &c.solver.max_line_search_step_iterations);
+  solver("eigenvalue_bfgs_scaling", &c.solver.eigenvalue_bfgs_scaling);
+  if (const YAML::Node s = root["solver"]; s && s.IsMap()) {
+    for (const auto& kv : s) {
       const std::string key = kv.first.as<std::string>();
-      if (std::find(std::begin(kKnown), std::end(kKnown), key) != std::end(kKnown)) continue;
+      if (std::find(solver_keys.begin(), solver_keys.end(), key) != solver_keys.end()) continue;
       std::string known;
-      for (const char* k : kKnown) known += std::string(known.empty() ? "" : ", ") + k;
+      for (const std::string& k : solver_keys) known += (known.empty() ? "" : ", ") + k;
       throw core::ConfigError(path + ": solver: unknown key '" + key + "' (known: " + known + ")");
     }
   }
-  Get(root, "solver", "method", path, &c.solver.method);
-  Get(root, "solver", "max_iterations", path, &c.solver.max_iterations);
-  Get(root, "solver", "function_tolerance", path, &c.solver.function_tolerance);
-  Get(root, "solver", "ascent_function_tolerance", path, &c.solver.ascent_function_tolerance);
-  Get(root, "solver", "parameter_tolerance", path, &c.solver.parameter_tolerance);
-  Get(root, "solver", "max_line_search_step_iterations", path,
-      &c.solver.max_line_search_step_iterations);
-  Get(root, "solver", "eigenvalue_bfgs_scaling", path, &c.solver.eigenvalue_bfgs_scaling);
   if (c.solver.max_line_search_step_iterations < 1) {
     throw core::ConfigError(path + ": solver: max_line_search_step_iterations must be >= 1");
   }
