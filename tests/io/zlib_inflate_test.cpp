@@ -183,6 +183,18 @@ void PutTrailer(const Bytes& data, BitWriter* w) {
   for (int k = 3; k >= 0; --k) w->Put((adler >> (8 * k)) & 0xff, 8);
 }
 
+// A whole zlib stream of one final dynamic block (code c) holding ops, which decode to data.
+Bytes OneDynamicBlockStream(const BlockCode& c, const std::vector<Op>& ops, const Bytes& data) {
+  BitWriter w;
+  PutHeader(&w);
+  w.Put(1, 1);  // BFINAL
+  w.Put(2, 2);  // BTYPE: dynamic Huffman codes
+  PutDynamicHeader(c, &w);
+  PutOps(ops, c, &w);
+  PutTrailer(data, &w);
+  return w.bytes();
+}
+
 // Random literals and matches (every length and distance code over the run) and the bytes
 // they stand for.
 std::vector<Op> RandomOps(std::mt19937* rng, size_t target, Bytes* data,
@@ -358,14 +370,8 @@ TEST(ZlibInflate, DynamicHuffmanLongCodes) {
         for (int j = 0; j < len; ++j) data.push_back(data[data.size() - static_cast<size_t>(dist)]);
       }
     }
-    BitWriter w;
-    PutHeader(&w);
-    w.Put(1, 1);
-    w.Put(2, 2);
-    PutDynamicHeader(c, &w);
-    PutOps(ops, c, &w);
-    PutTrailer(data, &w);
-    EXPECT_EQ(Inflate(w.bytes(), data.size()), data) << "seed " << seed;
+    const Bytes stream = OneDynamicBlockStream(c, ops, data);
+    EXPECT_EQ(Inflate(stream, data.size()), data) << "seed " << seed;
   }
 }
 
@@ -463,14 +469,7 @@ Bytes ShortLiteralStream(const BlockCode& c, const std::vector<int>& literals, s
     ops.push_back({literals[pick], 0});
     data->push_back(static_cast<std::uint8_t>(literals[pick]));
   }
-  BitWriter w;
-  PutHeader(&w);
-  w.Put(1, 1);
-  w.Put(2, 2);
-  PutDynamicHeader(c, &w);
-  PutOps(ops, c, &w);
-  PutTrailer(*data, &w);
-  return w.bytes();
+  return OneDynamicBlockStream(c, ops, *data);
 }
 
 // The short-code shapes the multi-literal root slots are built for: three literals per slot
@@ -555,16 +554,10 @@ TEST(ZlibInflate, EveryStreamEndOffset) {
       ops.push_back({literals[rng() % 7], 0});
       data.push_back(static_cast<std::uint8_t>(ops.back().literal_or_len));
     }
-    BitWriter w;
-    PutHeader(&w);
-    w.Put(1, 1);
-    w.Put(2, 2);
-    PutDynamicHeader(c, &w);
-    PutOps(ops, c, &w);
-    PutTrailer(data, &w);
+    const Bytes stream = OneDynamicBlockStream(c, ops, data);
     ForBothBuilds([&] {
       std::string error;
-      EXPECT_EQ(InflateExact(w.bytes(), data.size(), &error), data) << n << ": " << error;
+      EXPECT_EQ(InflateExact(stream, data.size(), &error), data) << n << ": " << error;
     });
   }
 }
@@ -611,14 +604,8 @@ TEST(ZlibInflate, SingleDistanceCodeAndNoDistanceCodes) {
       ops.push_back({3, 1});
       data.insert(data.end(), {'b', 'b', 'b'});
     }
-    BitWriter w;
-    PutHeader(&w);
-    w.Put(1, 1);
-    w.Put(2, 2);
-    PutDynamicHeader(c, &w);
-    PutOps(ops, c, &w);
-    PutTrailer(data, &w);
-    EXPECT_EQ(Inflate(w.bytes(), data.size()), data) << variant;
+    const Bytes stream = OneDynamicBlockStream(c, ops, data);
+    EXPECT_EQ(Inflate(stream, data.size()), data) << variant;
   }
 }
 
@@ -923,14 +910,8 @@ TEST(ZlibInflateBad, MutatedStreamsNeverCrash) {
       ops.push_back({literals[rng() % 13], 0});
       d.push_back(static_cast<std::uint8_t>(ops.back().literal_or_len));
     }
-    BitWriter w;
-    PutHeader(&w);
-    w.Put(1, 1);
-    w.Put(2, 2);
-    PutDynamicHeader(c, &w);
-    PutOps(ops, c, &w);
-    PutTrailer(d, &w);
-    streams.push_back({w.bytes(), d.size()});
+    const Bytes stream = OneDynamicBlockStream(c, ops, d);
+    streams.push_back({stream, d.size()});
   }
   {
     cv::Mat img(40, 97, CV_8UC1);
