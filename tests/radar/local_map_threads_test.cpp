@@ -8,6 +8,7 @@
 
 #include "core/radar/kernel_clones.hpp"
 #include "core/radar/local_map.hpp"
+#include "radar/kernel_builds.hpp"
 
 namespace threedro::core {
 namespace {
@@ -67,10 +68,7 @@ TEST(LocalMapThreads, SharedLoopWithAHelperGivesTheOneThreadGrid) {
 
 // The baseline (non-AVX2) builds of the map kernels give the same grid as the AVX2 ones.
 TEST(LocalMapThreads, BaselineKernelBuildsGiveTheSameGrid) {
-  struct Restore {
-    bool was = kernel::Avx2Flag().load();
-    ~Restore() { kernel::Avx2Flag().store(was); }
-  } restore;
+  const threedro::testing::KernelBuildRestore restore;
   const LocalMapConfig c = SmallMapConfig();
   LocalMap fast(c), baseline(c);
   UpdateMaps({&fast});

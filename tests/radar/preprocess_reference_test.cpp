@@ -15,6 +15,7 @@
 #include "core/radar/kernel_clones.hpp"
 #include "core/radar/preprocess.hpp"
 #include "core/radar/row_filter.hpp"
+#include "radar/kernel_builds.hpp"
 #include "radar/plain_moments.hpp"
 #include "test_support.hpp"
 
@@ -339,24 +340,19 @@ TEST(PreprocessReference, RowBuildingBlocksBitIdentical) {
 // The baseline (non-AVX2) builds of the row kernels give the same bits as the reference too
 // (on a CPU without AVX2 they are the only ones; here the switch forces them).
 TEST(PreprocessReference, BaselineKernelBuildsBitIdentical) {
-  struct Restore {
-    bool was = kernel::Avx2Flag().load();
-    ~Restore() { kernel::Avx2Flag().store(was); }
-  } restore;
-  for (bool avx2 : {false, true}) {
-    kernel::Avx2Flag().store(avx2 && restore.was);
+  threedro::testing::ForEachKernelBuild([] {
     for (bool doppler : {true, false}) {
       const RadarScan s = NoisyScan(83, 1811, doppler, true, true, 9);
       PreprocessConfig config;
       config.max_range_m = 70.0;
       const PreprocessedScan want = reference::Preprocess(s, config);
       const PreprocessedScan got = Preprocess(s, config);
-      EXPECT_TRUE(BitEqual(got.image, want.image)) << "avx2 " << avx2 << " doppler " << doppler;
-      EXPECT_TRUE(BitEqual(got.up, want.up)) << "avx2 " << avx2;
-      EXPECT_TRUE(BitEqual(got.down, want.down)) << "avx2 " << avx2;
+      EXPECT_TRUE(BitEqual(got.image, want.image)) << "doppler " << doppler;
+      EXPECT_TRUE(BitEqual(got.up, want.up));
+      EXPECT_TRUE(BitEqual(got.down, want.down));
       EXPECT_GT(want.image.maxCoeff(), 0.99f);
     }
-  }
+  });
 }
 
 TEST(PreprocessReference, RealBoreasRtFrameBitIdentical) {

@@ -12,24 +12,13 @@
 #include <vector>
 
 #include "core/radar/kernel_clones.hpp"
+#include "radar/kernel_builds.hpp"
 #include "radar/plain_moments.hpp"
 
 namespace threedro::core {
 namespace {
 
-// Runs body() with the AVX2 builds off, then on (where the CPU has them).
-template <typename Body>
-void ForEachBuild(const Body& body) {
-  struct Restore {
-    bool was = kernel::Avx2Flag().load();
-    ~Restore() { kernel::Avx2Flag().store(was); }
-  } restore;
-  for (bool avx2 : {false, true}) {
-    kernel::Avx2Flag().store(avx2 && restore.was);
-    SCOPED_TRACE(avx2 ? "avx2 build" : "baseline build");
-    body();
-  }
-}
+using threedro::testing::ForEachKernelBuild;
 
 bool SameBits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
@@ -72,7 +61,7 @@ std::vector<float> SparseRow(int n, std::mt19937* rng) {
 TEST(CorrelateRowSparse, SameBitsAsTheDenseCorrelation) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> uw(-0.5f, 1.0f);
-  ForEachBuild([&] {
+  ForEachKernelBuild([&] {
     long skippable = 0;  // blocks of 32 outputs whose 32 + taps - 1 inputs are all zero
     for (int taps : {1, 3, 9, 11}) {
       std::vector<float> w(static_cast<size_t>(taps));
@@ -103,7 +92,7 @@ TEST(CorrelateRowSparse, SameBitsAsTheDenseCorrelation) {
 TEST(ThresholdCorrelateRowRanges, SameBitsAsClampThenCorrelate) {
   std::mt19937 rng(6);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f), uw(0.0f, 1.0f);
-  ForEachBuild([&] {
+  ForEachKernelBuild([&] {
     long skippable = 0;
     for (int taps : {1, 3, 9, 11}) {
       std::vector<float> w(static_cast<size_t>(taps));
@@ -163,7 +152,7 @@ TEST(ThresholdCorrelateRowRanges, SameBitsAsClampThenCorrelate) {
 }
 
 TEST(CorrelateRowSparse, ZerosOfEitherSignGivePlusZero) {
-  ForEachBuild([] {
+  ForEachKernelBuild([] {
     std::vector<float> s(64 + 8, -0.0f), out(64, 1.0f);
     const std::vector<float> w = {-1.0f, 0.5f, 2.0f, -0.25f, 1.0f, 0.0f, -0.0f, 3.0f, 1.0f};
     EXPECT_EQ(CorrelateRowSparse(s.data(), w.data(), 9, 64, out.data()), 0.0f);
@@ -175,7 +164,7 @@ TEST(CorrelateRowSparse, ZerosOfEitherSignGivePlusZero) {
 TEST(CorrelateRowsMoments, SameBitsAsCorrelationThenMoments) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-0.3f, 1.0f);
-  ForEachBuild([&] {
+  ForEachKernelBuild([&] {
     for (int num_src : {0, 1, 2, 3, 4}) {
       for (int taps : {1, 5, 9}) {
         for (int width : {1, 3, 4, 7, 8, 9, 31, 32, 33, 100, 4474}) {
@@ -216,7 +205,7 @@ TEST(CorrelateRowsMoments, SameBitsAsCorrelationThenMoments) {
 TEST(RowKernels, SameBitsAsPlainLoops) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  ForEachBuild([&] {
+  ForEachKernelBuild([&] {
     for (int n : {0, 1, 7, 8, 9, 31, 32, 33, 63, 100, 1811}) {
       std::vector<float> x(static_cast<size_t>(n));
       for (float& v : x) v = u(rng);
