@@ -438,39 +438,36 @@ inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
   // out, count on, code bits off b and n, then BZHI for the root index. Same effect as
   // THREEDRO_STEP THREEDRO_LOOKUP.
   std::uint64_t s6 = 6, s30 = 30, root_bits = kLitRootBits, t;
+  // The literal step's six instructions, shared by the two templates below.
+#define THREEDRO_ASM_LITERAL_STEP \
+  "shrx %[s6], %[e], %[t]\n\t"    \
+  "movl %k[t], (%[out])\n\t"      \
+  "shrx %[s30], %[e], %[t]\n\t"   \
+  "addq %[t], %[out]\n\t"         \
+  "shrx %[e], %[b], %[b]\n\t"     \
+  "subl %k[e], %k[n]"
   if constexpr (kX86Simd) __asm__("" : "+r"(s6), "+r"(s30), "+r"(root_bits));
-#define THREEDRO_STEP_LOOKUP                                                   \
-  if constexpr (kX86Simd) {                                                    \
-    __asm__(                                                                   \
-        "shrx %[s6], %[e], %[t]\n\t"                                           \
-        "movl %k[t], (%[out])\n\t"                                             \
-        "shrx %[s30], %[e], %[t]\n\t"                                          \
-        "addq %[t], %[out]\n\t"                                                \
-        "shrx %[e], %[b], %[b]\n\t"                                            \
-        "subl %k[e], %k[n]\n\t"                                                \
-        "bzhi %[rb], %[b], %[t]\n\t"                                           \
-        "movl (%[lit],%[t],4), %k[e]"                                          \
-        : [e] "+r"(e), [b] "+r"(b), [n] "+r"(n), [out] "+r"(out), [t] "=&r"(t) \
-        : [s6] "r"(s6), [s30] "r"(s30), [rb] "r"(root_bits), [lit] "r"(lit)    \
-        : "memory", "cc");                                                     \
-  } else {                                                                     \
-    THREEDRO_STEP THREEDRO_LOOKUP                                              \
+#define THREEDRO_STEP_LOOKUP                                                       \
+  if constexpr (kX86Simd) {                                                        \
+    __asm__(THREEDRO_ASM_LITERAL_STEP                                              \
+            "\n\t"                                                                 \
+            "bzhi %[rb], %[b], %[t]\n\t"                                           \
+            "movl (%[lit],%[t],4), %k[e]"                                          \
+            : [e] "+r"(e), [b] "+r"(b), [n] "+r"(n), [out] "+r"(out), [t] "=&r"(t) \
+            : [s6] "r"(s6), [s30] "r"(s30), [rb] "r"(root_bits), [lit] "r"(lit)    \
+            : "memory", "cc");                                                     \
+  } else {                                                                         \
+    THREEDRO_STEP THREEDRO_LOOKUP                                                  \
   }
     // The last step of a round, without the lookup.
-#define THREEDRO_LAST_STEP                                        \
-  if constexpr (kX86Simd) {                                       \
-    __asm__(                                                      \
-        "shrx %[s6], %[e], %[t]\n\t"                              \
-        "movl %k[t], (%[out])\n\t"                                \
-        "shrx %[s30], %[e], %[t]\n\t"                             \
-        "addq %[t], %[out]\n\t"                                   \
-        "shrx %[e], %[b], %[b]\n\t"                               \
-        "subl %k[e], %k[n]"                                       \
-        : [b] "+r"(b), [n] "+r"(n), [out] "+r"(out), [t] "=&r"(t) \
-        : [e] "r"(e), [s6] "r"(s6), [s30] "r"(s30)                \
-        : "memory", "cc");                                        \
-  } else {                                                        \
-    THREEDRO_STEP                                                 \
+#define THREEDRO_LAST_STEP                                            \
+  if constexpr (kX86Simd) {                                           \
+    __asm__(THREEDRO_ASM_LITERAL_STEP                                 \
+            : [b] "+r"(b), [n] "+r"(n), [out] "+r"(out), [t] "=&r"(t) \
+            : [e] "r"(e), [s6] "r"(s6), [s30] "r"(s30)                \
+            : "memory", "cc");                                        \
+  } else {                                                            \
+    THREEDRO_STEP                                                     \
   }
 #define THREEDRO_FIRST_LOOKUP                             \
   if constexpr (kX86Simd) {                               \
@@ -586,6 +583,7 @@ inline __attribute__((always_inline)) FastStop FastRoundsBody(FastState* state,
 #undef THREEDRO_ROUND
 #undef THREEDRO_STEP_LOOKUP
 #undef THREEDRO_LAST_STEP
+#undef THREEDRO_ASM_LITERAL_STEP
 #undef THREEDRO_FIRST_LOOKUP
 #undef THREEDRO_LOOKUP
 #undef THREEDRO_STEP
