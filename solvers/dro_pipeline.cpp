@@ -419,21 +419,11 @@ void DroPipeline::Emit(Scan* s) {
   if (callback_) callback_(s->result);
 }
 
-namespace {
-
-// The previous scan's images for the next one: it only keeps its times, gyro and state from here
-// on, and fresh 11 MB images cost more in allocation and first touch than the preprocessing.
-void RecycleImages(core::PreprocessedScan* from, core::PreprocessedScan* to) {
-  std::swap(to->image, from->image);
-  std::swap(to->up, from->up);
-  std::swap(to->down, from->down);
-}
-
-}  // namespace
-
 void DroPipeline::Process(const core::RadarScan& raw, const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
-  if (prev_) RecycleImages(&prev_->pre, &s->pre);
+  // The previous scan's images for this one: it only keeps its times, gyro and state from here
+  // on, and fresh 11 MB images cost more in allocation and first touch than the preprocessing.
+  if (prev_) core::SwapImages(&prev_->pre, &s->pre);
   Prepare(s.get(), raw, nullptr, imu);
   ProcessPrepared(std::move(s));
 }
@@ -442,7 +432,7 @@ void DroPipeline::Process(const core::RadarScan& raw, core::PreprocessedScan* pr
                           const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
   Prepare(s.get(), raw, pre, imu);
-  if (prev_) RecycleImages(&prev_->pre, pre);
+  if (prev_) core::SwapImages(&prev_->pre, pre);  // recycled, as above
   ProcessPrepared(std::move(s));
 }
 
@@ -450,7 +440,7 @@ void DroPipeline::Process(const core::RadarScan& raw, PreparedScan* prepared,
                           const std::vector<core::ImuSample>& imu) {
   auto s = std::make_unique<Scan>();
   Prepare(s.get(), raw, &prepared->pre, imu, std::move(prepared->doppler));
-  if (prev_) RecycleImages(&prev_->pre, &prepared->pre);
+  if (prev_) core::SwapImages(&prev_->pre, &prepared->pre);
   ProcessPrepared(std::move(s));
 }
 

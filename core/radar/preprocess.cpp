@@ -256,6 +256,13 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   if (std::find(row_ok.begin(), row_ok.end(), 0) != row_ok.end()) ThrowFirstNonFinitePower(scan);
 
   PreprocessedScan& out = *out_ptr;
+  // The border of a recycled Doppler scan is still zero when neither the shape nor the window
+  // changed since Preprocess last wrote it (resize keeps the buffers then).
+  const bool border_zero =
+      doppler && out.zero_border_begin == begin && out.zero_border_end == end &&
+      out.image.rows() == rows && out.image.cols() == cols && out.up.rows() == rows &&
+      out.up.cols() == cols && out.down.rows() == rows && out.down.cols() == cols;
+  out.zero_border_begin = out.zero_border_end = -1;  // until this call has written every row
   out.stamp_us = scan.stamp_us;
   out.azimuth_times_us = scan.azimuth_times_us;
   out.azimuths_rad = scan.azimuths_rad;
@@ -363,8 +370,10 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
         const bool edge = i < hr || i >= rows - hr;  // GP rows without neighbours on both sides
         for (int which = 0; which < 2; ++which) {
           float* row = img[which]->row(i).data();
-          ZeroRow(row, begin);
-          ZeroRow(row + end, cols - end);
+          if (!border_zero) {
+            ZeroRow(row, begin);
+            ZeroRow(row + end, cols - end);
+          }
           float* r = row + begin;
           // The rows of the scan's own chirp are also the registered image: stored there by the
           // last pass instead of copied after it.
@@ -404,7 +413,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
               std::fill(copy + n - hb, copy + n, 0.0f);
             }
           }
-          if (own) {
+          if (own && !border_zero) {
             ZeroRow(image_row, begin);
             ZeroRow(image_row + end, cols - end);
           }
@@ -412,6 +421,16 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
       }
     }
   });
+  out.zero_border_begin = begin;
+  out.zero_border_end = end;
+}
+
+void SwapImages(PreprocessedScan* a, PreprocessedScan* b) {
+  std::swap(a->image, b->image);
+  std::swap(a->up, b->up);
+  std::swap(a->down, b->down);
+  std::swap(a->zero_border_begin, b->zero_border_begin);
+  std::swap(a->zero_border_end, b->zero_border_end);
 }
 
 }  // namespace threedro::core

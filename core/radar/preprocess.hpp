@@ -56,6 +56,13 @@ struct PreprocessedScan {
   // Bins [bin_begin, bin_end) were processed; everything outside is 0.
   int bin_begin = 0;
   int bin_end = 0;
+  // Preprocess's record of the images' border (Doppler radar): all three are zero outside bins
+  // [zero_border_begin, zero_border_end) as it left them; -1 when unknown. Preprocessing into the
+  // scan again with the same shape and window then does not read that border back (a third of
+  // the images, 11 MB per Boreas-RT scan). Set them to -1 after writing into the images outside
+  // the window; SwapImages carries them with the images.
+  int zero_border_begin = -1;
+  int zero_border_end = -1;
   // M x N, in [0, 1]: the image the direct cost registers. Doppler radar: each row from the GP
   // image of its own chirp (row i of `up` for an up-chirp row, of `down` otherwise).
   MatrixXfRow image;
@@ -76,6 +83,9 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
 // Same, reusing out's image buffers when their sizes match: allocating and first touching three
 // 11 MB images costs more than the processing itself, so a pipeline should recycle its scans.
 void Preprocess(const RadarScan& scan, const PreprocessConfig& config, PreprocessedScan* out);
+
+// Swaps the images of a and b (image, up, down and their border record), for recycling buffers.
+void SwapImages(PreprocessedScan* a, PreprocessedScan* b);
 
 // Building blocks, exposed for tests and benchmarks. Each works on row `row` of `img` over bins
 // [begin, end).

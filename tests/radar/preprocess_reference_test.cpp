@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "core/io/radar_png.hpp"
@@ -217,15 +218,59 @@ TEST(PreprocessReference, DopplerBitIdenticalForPngPowersAnyThreads) {
       EXPECT_TRUE(BitEqual(got.image, want.image)) << threads << " threads";
     }
     EXPECT_GT(want.image.maxCoeff(), 0.99f);  // the comparison is not between empty images
-    // Recycled buffers holding anything else (here -0.0 and 0.5) are fully overwritten.
+    EXPECT_EQ(got.zero_border_end, got.bin_end);
+    // Recycled buffers holding anything else (here -0.0 and 0.5) are fully overwritten once the
+    // caller says it wrote into them.
     got.up.setConstant(-0.0f);
     got.down.setConstant(0.5f);
     got.image.setConstant(0.5f);
     got.image(0, 0) = -0.0f;
+    got.zero_border_begin = got.zero_border_end = -1;
     Preprocess(s, config, &got);
     EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
                 BitEqual(got.image, want.image));
   }
+}
+
+TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
+  // The border is skipped only while shape and window stay: a wider window's border must be
+  // zeroed again, a different shape reallocates.
+  const RadarScan s = NoisyScan(83, 1811, true, false, true, 9);
+  const RadarScan small = NoisyScan(40, 900, true, true, true, 10);
+  PreprocessedScan got;
+  for (double max_range_m : {70.0, 40.0, 70.0, 20.0}) {
+    for (const RadarScan* scan : {&s, &small, &s}) {
+      PreprocessConfig config;
+      config.max_range_m = max_range_m;
+      config.min_range_m = max_range_m > 50.0 ? 4.0 : 10.0;
+      const PreprocessedScan want = reference::Preprocess(*scan, config);
+      Preprocess(*scan, config, &got);
+      EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
+                  BitEqual(got.image, want.image))
+          << max_range_m << " m, " << scan->num_bins() << " bins";
+    }
+  }
+  // Images moved to another scan take their border record along.
+  PreprocessedScan other;
+  SwapImages(&got, &other);
+  EXPECT_EQ(got.zero_border_begin, -1);
+  PreprocessConfig last;
+  last.max_range_m = 20.0;
+  last.min_range_m = 10.0;
+  Preprocess(s, last, &other);
+  const PreprocessedScan want_last = reference::Preprocess(s, last);
+  EXPECT_TRUE(BitEqual(other.up, want_last.up) && BitEqual(other.down, want_last.down) &&
+              BitEqual(other.image, want_last.image));
+  // A rejected scan between two good ones leaves the next one right.
+  RadarScan bad = s;
+  bad.power(3, 5) = std::numeric_limits<float>::quiet_NaN();
+  PreprocessConfig config;
+  config.max_range_m = 70.0;
+  EXPECT_THROW(Preprocess(bad, config, &got), DataError);
+  Preprocess(s, config, &got);
+  const PreprocessedScan want = reference::Preprocess(s, config);
+  EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
+              BitEqual(got.image, want.image));
 }
 
 TEST(PreprocessReference, SingleChirpBitIdenticalForAnyPowersAndThreads) {
