@@ -49,6 +49,7 @@ typedef double V4d __attribute__((vector_size(32)));
 typedef double V2d __attribute__((vector_size(16)));
 typedef long long V4l __attribute__((vector_size(32)));
 typedef int V4i __attribute__((vector_size(16)));
+typedef int V8i __attribute__((vector_size(32)));
 typedef std::uint32_t V8u __attribute__((vector_size(32)));
 
 }  // namespace threedro::core::kernel

@@ -15,40 +15,82 @@ namespace {
 
 using namespace kernel;  // NOLINT: the vector types
 
-constexpr int kLanes = 4;
-static_assert(kMapBlockCells == kLanes, "a lane group is one block column");
-
-// Correctly rounded square roots (the vector extensions have none; SSE2 has).
-__attribute__((always_inline)) inline void Sqrt4(const V4d& v, V4d* out) {
-  const V2d lo = {v[0], v[1]}, hi = {v[2], v[3]};
-  const V2d s_lo = (V2d)_mm_sqrt_pd((__m128d)lo), s_hi = (V2d)_mm_sqrt_pd((__m128d)hi);
-  *out = V4d{s_lo[0], s_lo[1], s_hi[0], s_hi[1]};
-}
+constexpr int kLanes = 8;
 
 // Bit l set when lane l of the mask is set.
-__attribute__((always_inline)) inline unsigned LaneBits(const V4l& m) {
-  const V4i m32 = __builtin_convertvector(m, V4i);
-  return static_cast<unsigned>(_mm_movemask_ps((__m128)m32));
+__attribute__((always_inline)) inline unsigned LaneBits(const V8i& m) {
+  const V4i lo = __builtin_shufflevector(m, m, 0, 1, 2, 3);
+  const V4i hi = __builtin_shufflevector(m, m, 4, 5, 6, 7);
+  return static_cast<unsigned>(_mm_movemask_ps((__m128)lo) | _mm_movemask_ps((__m128)hi) << 4);
 }
 
-// Linear interpolation of `row` at the fractional bins fb where ok (else 0), exactly as
-// row[b0] + w * (row[b0 + 1] - row[b0]) with b0 = (int)fb, w = (float)(fb - b0).
-__attribute__((always_inline)) inline void Interpolate(const float* row, const V4d& fb,
-                                                       const V4l& ok, V4f* out) {
-  const V4d zero = {};
-  const V4d f = ok ? fb : zero;  // index 0 where not ok: a valid read, discarded below
-  const V4i b0 = __builtin_convertvector(f, V4i);
-  const V4f w = __builtin_convertvector(f - __builtin_convertvector(b0, V4d), V4f);
-  const V4f v0 = {row[b0[0]], row[b0[1]], row[b0[2]], row[b0[3]]};
-  const V4f v1 = {row[b0[0] + 1], row[b0[1] + 1], row[b0[2] + 1], row[b0[3] + 1]};
-  const V4f d = v1 - v0;
-  const V4f wd = w * d;
-  const V4f v = v0 + wd;
-  const V4i ok_i = __builtin_convertvector(ok, V4i);
-  const V4f zf = {};
-  *out = ok_i ? v : zf;
+// Correctly rounded square roots (the vector extensions have none; SSE has).
+__attribute__((always_inline)) inline void Sqrt8(const V8f& v, V8f* out) {
+  const V4f lo = __builtin_shufflevector(v, v, 0, 1, 2, 3);
+  const V4f hi = __builtin_shufflevector(v, v, 4, 5, 6, 7);
+  const V4f s_lo = (V4f)_mm_sqrt_ps((__m128)lo), s_hi = (V4f)_mm_sqrt_ps((__m128)hi);
+  *out = __builtin_shufflevector(s_lo, s_hi, 0, 1, 2, 3, 4, 5, 6, 7);
 }
 
+// row[b] and row[b + 1] for the 8 bins b: one 64-bit load per lane fetches both, then the pairs
+// are split (exact moves: both builds read the same floats).
+__attribute__((always_inline)) inline void LoadBinPairs(const float* row, const V8i& b, V8f* v0,
+                                                        V8f* v1) {
+  std::uint64_t t[kLanes];
+  for (int l = 0; l < kLanes; ++l) std::memcpy(&t[l], row + b[l], sizeof t[l]);
+  const V4l p_lo = {static_cast<long long>(t[0]), static_cast<long long>(t[1]),
+                    static_cast<long long>(t[2]), static_cast<long long>(t[3])};
+  const V4l p_hi = {static_cast<long long>(t[4]), static_cast<long long>(t[5]),
+                    static_cast<long long>(t[6]), static_cast<long long>(t[7])};
+  const V8f f_lo = (V8f)p_lo, f_hi = (V8f)p_hi;  // (a0 b0 a1 b1 a2 b2 a3 b3)
+  *v0 = __builtin_shufflevector(f_lo, f_hi, 0, 2, 4, 6, 8, 10, 12, 14);
+  *v1 = __builtin_shufflevector(f_lo, f_hi, 1, 3, 5, 7, 9, 11, 13, 15);
+}
+
+// Linear interpolation of `row` at the fractional bins fb where ok (else 0):
+// row[b0] + w * (row[b0 + 1] - row[b0]) with b0 = (int)fb, w = fb - b0.
+__attribute__((always_inline)) inline void Interpolate(const float* row, const V8f& fb,
+                                                       const V8i& ok, V8f* out) {
+  const V8f zf = {};
+  const V8f f = ok ? fb : zf;  // bin 0 where not ok: a valid read, discarded below
+  const V8i b0 = __builtin_convertvector(f, V8i);
+  const V8f w = f - __builtin_convertvector(b0, V8f);
+  V8f v0, v1;
+  LoadBinPairs(row, b0, &v0, &v1);
+  const V8f d = v1 - v0;
+  const V8f wd = w * d;
+  const V8f v = v0 + wd;
+  *out = ok ? v : zf;
+}
+
+// A ray's terms for the cells of one grid row, in float relative to the ray's origin. Every
+// cell's tests against a ray are formed from these alike wherever the ray is used (as a gap's
+// first or second ray, or as an end ray), so neighbouring gaps agree exactly on which of them owns
+// a cell on their common ray.
+struct RayRow {
+  float ux, uy;  // direction
+  float y0;      // origin_y + cc res - py: a cell's y offset is y0 + (c - cc) res
+  float uyex;    // uy (x - px)
+  float uxex;    // ux (x - px)
+  float exex;    // (x - px)^2
+};
+
+inline float RayY0(const MapRay& ray, double y_cc_m) { return static_cast<float>(y_cc_m - ray.py); }
+
+__attribute__((always_inline)) inline RayRow MakeRayRow(const MapRay& ray, float y0, double x) {
+  const double ex = x - ray.px;
+  return {static_cast<float>(ray.ux),
+          static_cast<float>(ray.uy),
+          y0,
+          static_cast<float>(ray.uy * ex),
+          static_cast<float>(ray.ux * ex),
+          static_cast<float>(ex * ex)};
+}
+
+// The cell loop in float, 8 cells side by side. The per-row bounds stay in double (they only
+// narrow the columns, with a cell of slack); the per-cell geometry is relative to each ray's
+// origin (|offsets| <= a few hundred metres: float keeps them to ~10 um, a 0.1 m cell and a
+// 4.4 cm bin need far less).
 }  // namespace
 
 THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max), (g, raw_max)) {
@@ -57,15 +99,25 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
   const MapRay& rb = g.b;
   const double res = g.res_m;
   const double inv_res = 1.0 / res;
-  const V4d iota = {0.0, 1.0, 2.0, 3.0};
-  const V4d zero = {};
-  const V4d one = zero + 1.0;
-  const double last_bin = g.bins - 1;
-  const V4f zf = {};
-  V4f mx4 = zf;
+  // Reference column: the centre's. Cell c's y offset from a ray is y0 + (c - cc) res.
+  const int cc = static_cast<int>(std::lround((g.centre_y_m - g.origin_y_m) * inv_res));
+  const double y_cc = g.origin_y_m + cc * res;
+  const float res_f = static_cast<float>(res);
+  const float ya0 = RayY0(ra, y_cc), yb0 = RayY0(rb, y_cc);
+  const float yea0 = RayY0(g.end_a, y_cc), yeb0 = RayY0(g.end_b, y_cc);
+  const float yd0 = static_cast<float>(y_cc - g.centre_y_m);
+  const V8f iota = {0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f};
+  const V8f zf = {};
+  const V8f one = zf + 1.0f;
+  const float last_bin = static_cast<float>(g.bins - 1);
+  const float lo2 = static_cast<float>(g.lo2), hi2 = static_cast<float>(g.hi2);
+  const float r_min2 = static_cast<float>(g.r_min2), r_max2 = static_cast<float>(g.r_max2);
+  const float inv_gap = static_cast<float>(g.inv_gap), inv_bin = static_cast<float>(g.inv_bin_m);
+  const float sa = static_cast<float>(g.sa);
+  const float sb = static_cast<float>(g.range_offset_m - rb.shift);
+  V8f mx8 = zf;
   // Slopes of the rays (y per x), for the columns between them on each grid row: computed once
-  // instead of a division per row and ray. Rounding moves those bounds by far less than the one
-  // cell of slack they keep (the exact side tests decide), so the cells are the same.
+  // instead of a division per row and ray (the exact side tests decide; one cell of slack).
   const bool a_pos = ra.ux > 1e-9, a_neg = ra.ux < -1e-9;
   const bool b_pos = rb.ux > 1e-9, b_neg = rb.ux < -1e-9;
   const double slope_a = a_pos || a_neg ? ra.uy / ra.ux : 0.0;
@@ -73,9 +125,8 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
   for (int r = g.row_first; r <= g.row_last; ++r) {
     float* out = g.grid + static_cast<size_t>(r) * g.cols;
     const double x = g.origin_x_m + r * res;
-    const double ex = x - ra.px, fx = x - rb.px, dx = x - g.centre_x_m;
-    // Columns between the two rays on this grid row (one cell of slack; the exact side tests
-    // below decide).
+    const double ex = x - ra.px, fx = x - rb.px;
+    // Columns between the two rays on this grid row (one cell of slack).
     double ylo = -1e300, yhi = 1e300;
     if (a_pos) ylo = std::max(ylo, ra.py + slope_a * ex);
     if (a_neg) yhi = std::min(yhi, ra.py + slope_a * ex);
@@ -89,12 +140,10 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
       c_last = std::min(c_last, static_cast<int>(std::ceil((yhi - g.origin_y_m) * inv_res)) + 1);
     }
     if (c_first > c_last) continue;
-    // Per-row terms of the per-cell expressions (each the same product the cell loop formed).
-    const double uyex = ra.uy * ex, uxex = ra.ux * ex, exex = ex * ex;
     // Columns at a range from a's origin in [lo, hi): |y - a.py| between sqrt(lo2 - ex^2) and
-    // sqrt(hi2 - ex^2), one cell of slack (the exact range test decides). exex >= hi2 leaves no
-    // cell, as exex + ey * ey >= exex.
+    // sqrt(hi2 - ex^2), one cell of slack (the range test decides).
     {
+      const double exex = ex * ex;
       const double outer2 = g.hi2 - exex;
       if (!(outer2 > 0.0)) continue;
       const double outer = std::sqrt(outer2);
@@ -116,93 +165,86 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
       c_first = has_l ? l0 : u0;
       c_last = has_u ? u1 : l1;
     }
-    const double buyfx = rb.uy * fx, fxfx = fx * fx, dxdx = dx * dx;
-    const MapRay& ea = g.end_a;
-    const MapRay& eb = g.end_b;
-    const double e_uy_a = ea.uy * (x - ea.px), e_uy_b = eb.uy * (x - eb.px),
-                 e_ux_b = eb.ux * (x - eb.px);
-    const V4d c_last_d = zero + static_cast<double>(c_last);
+    const RayRow a = MakeRayRow(ra, ya0, x), b = MakeRayRow(rb, yb0, x);
+    const RayRow ea = MakeRayRow(g.end_a, yea0, x), eb = MakeRayRow(g.end_b, yeb0, x);
+    const double dx = x - g.centre_x_m;
+    const float dxdx = static_cast<float>(dx * dx);
+    const V8f c_last_f = zf + static_cast<float>(c_last - cc);
     const int key_row = (r / kMapBlockCells) * g.blocks_per_row;
     for (int c = c_first; c <= c_last; c += kLanes) {
-      const V4d cd = iota + static_cast<double>(c);
-      const V4d y = g.origin_y_m + cd * res;
-      const V4d ey = y - ra.py;
-      const V4d cross_a = ra.ux * ey - uyex;
-      const V4d fy = y - rb.py;
-      const V4d cross_b = rb.ux * fy - buyfx;
-      const V4d range2_a = exex + ey * ey;
-      const V4d dot_a = uxex + ra.uy * ey;
-      const V4d dy = y - g.centre_y_m;
-      const V4d d2 = dxdx + dy * dy;
-      // The scalar loop's tests, negated as written so that they decide alike.
-      V4l m = (cd <= c_last_d) & ~(cross_a < 0.0) & ~(cross_b >= 0.0) & ~(range2_a < g.lo2) &
-              ~(range2_a >= g.hi2) & ~(dot_a <= 0.0) & ~(d2 < g.r_min2) & ~(d2 > g.r_max2);
+      const V8f cd = iota + static_cast<float>(c - cc);  // exact: small integers
+      const V8f yc = cd * res_f;
+      const V8f ey = a.y0 + yc;
+      const V8f fy = b.y0 + yc;
+      const V8f cross_a = a.ux * ey - a.uyex;
+      const V8f cross_b = b.ux * fy - b.uyex;
+      const V8f range2_a = a.exex + ey * ey;
+      const V8f dot_a = a.uxex + a.uy * ey;
+      const V8f dy = yd0 + yc;
+      const V8f d2 = dxdx + dy * dy;
+      V8i m = (cd <= c_last_f) & (cross_a >= 0.0f) & (cross_b < 0.0f) & (range2_a >= lo2) &
+              (range2_a < hi2) & (dot_a > 0.0f) & (d2 >= r_min2) & (d2 <= r_max2);
       if (g.end_test) {
-        const V4l in_end = (ea.ux * (y - ea.py) - e_uy_a >= 0.0) &
-                           (eb.ux * (y - eb.py) - e_uy_b < 0.0) &
-                           (e_ux_b + eb.uy * (y - eb.py) > 0.0);
+        const V8f eay = ea.y0 + yc, eby = eb.y0 + yc;
+        const V8i in_end = (ea.ux * eay - ea.uyex >= 0.0f) & (eb.ux * eby - eb.uyex < 0.0f) &
+                           (eb.uxex + eb.uy * eby > 0.0f);
         m &= ~in_end;
       }
       if (LaneBits(m) == 0) continue;
       // Fraction of the way from row a to row b (angle at a's origin; tiny, so atan's series),
       // and the bin on each row at that row's own range.
-      const V4d tq = cross_a / dot_a;
-      const V4d ang = tq * (1.0 + tq * tq * (-1.0 / 3.0 + tq * tq * 0.2));
-      V4d q = ang * g.inv_gap;
-      q = zero < q ? q : zero;  // std::max(0.0, q)
-      q = q < one ? q : one;    // std::min(1.0, q)
-      const V4f fr = __builtin_convertvector(q, V4f);
-      V4d root_a, root_b;
-      Sqrt4(range2_a, &root_a);
-      const V4d range2_b = fxfx + fy * fy;
-      Sqrt4(range2_b, &root_b);
-      const V4d fb_a = (root_a - g.sa) * g.inv_bin_m;
-      const V4d fb_b = (root_b + rb.shift - g.range_offset_m) * g.inv_bin_m;
-      const V4l ok_a = m & (fb_a >= 0.0) & (fb_a < last_bin);
-      const V4l ok_b = m & (fb_b >= 0.0) & (fb_b < last_bin);
+      const V8f tq = cross_a / dot_a;
+      const V8f tq2 = tq * tq;
+      const V8f ang = tq * (1.0f + tq2 * (-1.0f / 3.0f + tq2 * 0.2f));
+      V8f q = ang * inv_gap;
+      q = zf < q ? q : zf;
+      q = q < one ? q : one;
+      V8f root_a, root_b;
+      Sqrt8(range2_a, &root_a);
+      const V8f range2_b = b.exex + fy * fy;
+      Sqrt8(range2_b, &root_b);
+      const V8f fb_a = (root_a - sa) * inv_bin;
+      const V8f fb_b = (root_b - sb) * inv_bin;
+      const V8i ok_a = m & (fb_a >= 0.0f) & (fb_a < last_bin);
+      const V8i ok_b = m & (fb_b >= 0.0f) & (fb_b < last_bin);
       if (LaneBits(ok_a | ok_b) == 0) continue;
-      V4f va, vb;
+      V8f va, vb;
       Interpolate(g.row_a, fb_a, ok_a, &va);
       Interpolate(g.row_b, fb_b, ok_b, &vb);
-      const V4f dv = vb - va;
-      const V4f frdv = fr * dv;
-      const V4f sample = va + frdv;
-      const V4i write = __builtin_convertvector(m, V4i) & (sample > zf);
-      const unsigned bits = static_cast<unsigned>(_mm_movemask_ps((__m128)write));
+      const V8f sample = va + q * (vb - va);
+      const unsigned bits = LaneBits(m & (sample > zf));
       if (bits == 0) continue;
-      const V4f add = g.inc * sample;
-      if (bits == 0xFu) {
-        // All four cells are written (and inside [c, c_last]).
-        V4f cur;
+      const V8f add = g.inc * sample;
+      if (bits == 0xFFu) {
+        // All eight cells are written (and inside [c, c_last]).
+        V8f cur;
         std::memcpy(&cur, out + c, sizeof cur);
-        const V4f next = cur + add;
+        const V8f next = cur + add;
         std::memcpy(out + c, &next, sizeof next);
-        mx4 = mx4 < next ? next : mx4;
+        mx8 = mx8 < next ? next : mx8;
       } else {
         // Only the written cells: a neighbour may belong to a gap of another thread.
-        for (int l = 0; l < kLanes; ++l) {
-          if (bits >> l & 1u) {
-            out[c + l] += add[l];
-            raw_max = std::max(raw_max, out[c + l]);
-          }
+        for (unsigned w = bits; w != 0; w &= w - 1) {
+          const int l = __builtin_ctz(w);
+          out[c + l] += add[l];
+          raw_max = std::max(raw_max, out[c + l]);
         }
       }
-      // The written cells' blocks: one, or two when the group straddles a block boundary.
-      const unsigned first = static_cast<unsigned>(c) + __builtin_ctz(bits);
-      const unsigned last = static_cast<unsigned>(c) + 31u - __builtin_clz(bits);
-      const int key0 = key_row + static_cast<int>(first / kMapBlockCells);
-      const int key1 = key_row + static_cast<int>(last / kMapBlockCells);
-      if (!g.marks[key0]) {
-        g.marks[key0] = 1;
-        g.dirty->push_back(key0);
-      }
-      if (key1 != key0 && !g.marks[key1]) {
-        g.marks[key1] = 1;
-        g.dirty->push_back(key1);
+      // The blocks with a written cell (the group spans up to three).
+      const int first = c + __builtin_ctz(bits), last = c + 31 - __builtin_clz(bits);
+      for (int bc = first / kMapBlockCells; bc <= last / kMapBlockCells; ++bc) {
+        const int l0 = std::max(0, bc * kMapBlockCells - c);
+        const int l1 = std::min(kLanes, bc * kMapBlockCells + kMapBlockCells - c);
+        if (((bits >> l0) & ((1u << (l1 - l0)) - 1u)) == 0) continue;
+        const int key = key_row + bc;
+        if (!g.marks[key]) {
+          g.marks[key] = 1;
+          g.dirty->push_back(key);
+        }
       }
     }
   }
-  for (int l = 0; l < kLanes; ++l) raw_max = std::max(raw_max, mx4[l]);
+  for (int l = 0; l < kLanes; ++l) raw_max = std::max(raw_max, mx8[l]);
   return raw_max;
 }
 

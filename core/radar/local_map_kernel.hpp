@@ -1,10 +1,10 @@
 // The cell loop of the local-map update (LocalMap::Update): samples one run of one gap between
-// two rows into the grid. Written for speed with the exact floating-point operations of the plain
-// per-cell loop it replaces (the same expressions in the same order, no FMA, no reassociation;
-// lanes only evaluate neighbouring cells side by side), so the grid is bit-identical on every
-// instruction set. On x86-64 it is compiled twice (AVX2 and baseline SSE2) and each call takes the
-// AVX2 build where the CPU has it (kernel_clones.hpp). docs/conventions.md, "Local map update", has
-// the geometry.
+// two rows into the grid. The per-row column bounds are in double; the per-cell geometry is in
+// float, 8 cells side by side, relative to each ray's origin (docs/performance.md, "Map update in
+// float"). Every test of a cell against a ray is formed alike wherever the ray is used, so two
+// neighbouring gaps agree exactly on which of them owns a cell on their common ray. No FMA and no
+// reassociation: on x86-64 the kernel is compiled twice (AVX2 and baseline SSE2, kernel_clones.hpp)
+// and both builds give the same bits. docs/conventions.md, "Local map update", has the geometry.
 #pragma once
 
 #include <vector>
