@@ -84,115 +84,90 @@ inline double PowMinusOne(double x, int p) {
   }
 }
 
-// The linear-interpolation row sum for a fixed power, all samples inside the row: no bound checks
-// and no branches in the loop (the common case; the general loop below handles the rest). Pixel p
-// of the row adds to lane p % 4 of each sum, the lanes are added in a fixed order at the end: the
-// AVX2 build below does the same operations 4 pixels at a time, so both give the same bits.
-template <int P>
-void LinearRowSumScalar(const float* up, const int* bins, const double* weights, int begin,
-                        int count, int n, double f, double s[4], double ds[4]) {
-  for (int p = begin; p < count; ++p) {
-    const float* q = up + bins[p] + n;
-    const double p1 = q[0], p2 = q[1];
-    const double dm = p2 - p1;
-    const double m = p1 + f * dm;
-    const double mp1 = PowMinusOne(m, P);
-    s[p & 3] += weights[p] * mp1 * m;
-    ds[p & 3] += weights[p] * P * mp1 * dm;
+// sum_p w_p (A_p + f D_p)^P expanded in f: c[k] = binom(P, k) sum_p w_p A_p^(P - k) D_p^k, with
+// A_p = sample(j_p), D_p = sample(j_p + 1) - A_p at j_p = bins[p] + n.
+template <int P, class Sample>
+void RowPolynomial(const int* bins, const double* weights, int count, int n, const Sample& sample,
+                   double c[5]) {
+  double s[P + 1] = {};
+  for (int p = 0; p < count; ++p) {
+    const int j = bins[p] + n;
+    const double a = sample(j);
+    const double d = sample(j + 1) - a;
+    double ap[P + 1], dp[P + 1];
+    ap[0] = dp[0] = 1.0;
+    for (int k = 1; k <= P; ++k) {
+      ap[k] = ap[k - 1] * a;
+      dp[k] = dp[k - 1] * d;
+    }
+    for (int k = 0; k <= P; ++k) s[k] += weights[p] * (ap[P - k] * dp[k]);
   }
+  constexpr double kBinomial[5][5] = {
+      {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+  for (int k = 0; k < 5; ++k) c[k] = k <= P ? kBinomial[P][k] * s[k] : 0.0;
 }
 
-#ifdef THREEDRO_HAVE_AVX2_KERNELS
-
-// The two samples of a pixel are adjacent floats: one 64-bit gather lane per pixel.
-template <int P>
-__attribute__((target("avx2"))) void LinearRowSumAvx2(const float* up, const int* bins,
-                                                      const double* weights, int count, int n,
-                                                      double f, double s[4], double ds[4]) {
-  const __m256d vf = _mm256_set1_pd(f), vp = _mm256_set1_pd(static_cast<double>(P));
-  const __m128i vn = _mm_set1_epi32(n);
-  __m256d vs = _mm256_setzero_pd(), vds = _mm256_setzero_pd();
-  int k = 0;
-  for (; k + 4 <= count; k += 4) {
-    const __m128i idx =
-        _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(bins + k)), vn);
-    __m256d p1, p2;
-    SplitFloatPairs(GatherFloatPairs(up, idx), &p1, &p2);
-    const __m256d dm = _mm256_sub_pd(p2, p1);
-    const __m256d m = _mm256_add_pd(p1, _mm256_mul_pd(vf, dm));
-    __m256d mp1 = _mm256_set1_pd(1.0);
-    if constexpr (P == 2) mp1 = m;
-    if constexpr (P == 3) mp1 = _mm256_mul_pd(m, m);
-    if constexpr (P >= 4) mp1 = _mm256_mul_pd(_mm256_mul_pd(m, m), m);
-    const __m256d w = _mm256_loadu_pd(weights + k);
-    vs = _mm256_add_pd(vs, _mm256_mul_pd(_mm256_mul_pd(w, mp1), m));
-    vds = _mm256_add_pd(vds, _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(w, vp), mp1), dm));
+template <class Sample>
+void RowPolynomialOfPower(int power, const int* bins, const double* weights, int count, int n,
+                          const Sample& sample, double c[5]) {
+  switch (power) {
+    case 1:
+      return RowPolynomial<1>(bins, weights, count, n, sample, c);
+    case 2:
+      return RowPolynomial<2>(bins, weights, count, n, sample, c);
+    case 3:
+      return RowPolynomial<3>(bins, weights, count, n, sample, c);
+    default:
+      return RowPolynomial<4>(bins, weights, count, n, sample, c);
   }
-  _mm256_storeu_pd(s, vs);
-  _mm256_storeu_pd(ds, vds);
-  LinearRowSumScalar<P>(up, bins, weights, k, count, n, f, s, ds);
-}
-#endif
-
-template <int P>
-void LinearRowSum(const float* up, const int* bins, const double* weights, int count, int n,
-                  double f, double* value, double* d_value_d_f) {
-  double s[4] = {0.0, 0.0, 0.0, 0.0}, ds[4] = {0.0, 0.0, 0.0, 0.0};
-#ifdef THREEDRO_HAVE_AVX2_KERNELS
-  if (UseAvx2Kernels()) {
-    LinearRowSumAvx2<P>(up, bins, weights, count, n, f, s, ds);
-  } else {
-    LinearRowSumScalar<P>(up, bins, weights, 0, count, n, f, s, ds);
-  }
-#else
-  LinearRowSumScalar<P>(up, bins, weights, 0, count, n, f, s, ds);
-#endif
-  *value = (s[0] + s[1]) + (s[2] + s[3]);
-  *d_value_d_f = (ds[0] + ds[1]) + (ds[2] + ds[3]);
 }
 
 }  // namespace
 
-void DopplerFactor::RowSum(const Row& row, int n, double f, double* value,
-                           double* d_value_d_f) const {
-  const int power = config_.power;
+void DopplerFactor::LinearRowPoly(const Row& row, int n, double c[5]) const {
   const float* up = up_ + static_cast<size_t>(row.image_row) * num_cols_;
   const int cols = num_cols_;
   const int count = row.pixel_end - row.pixel_begin;
-  if (config_.interpolation == RangeInterpolation::kLinear && count > 0 &&
-      bins_[static_cast<size_t>(row.pixel_begin)] + n >= 0 &&
-      bins_[static_cast<size_t>(row.pixel_end) - 1] + n + 1 < cols) {  // bins ascend in a row
-    const int* b = bins_.data() + row.pixel_begin;
-    const double* w = weights_.data() + row.pixel_begin;
-    switch (power) {
-      case 1:
-        return LinearRowSum<1>(up, b, w, count, n, f, value, d_value_d_f);
-      case 2:
-        return LinearRowSum<2>(up, b, w, count, n, f, value, d_value_d_f);
-      case 3:
-        return LinearRowSum<3>(up, b, w, count, n, f, value, d_value_d_f);
-      default:
-        return LinearRowSum<4>(up, b, w, count, n, f, value, d_value_d_f);
-    }
+  const int* b = bins_.data() + row.pixel_begin;
+  const double* w = weights_.data() + row.pixel_begin;
+  if (count > 0 && b[0] + n >= 0 && b[count - 1] + n + 1 < cols) {  // bins ascend in a row
+    RowPolynomialOfPower(
+        config_.power, b, w, count, n, [up](int j) { return static_cast<double>(up[j]); }, c);
+  } else {  // 0 outside the image
+    RowPolynomialOfPower(
+        config_.power, b, w, count, n,
+        [up, cols](int j) { return (j >= 0 && j < cols) ? static_cast<double>(up[j]) : 0.0; }, c);
   }
+}
+
+void DopplerFactor::RowSum(Row& row, int n, double f, double* value, double* d_value_d_f) const {
+  if (config_.interpolation == RangeInterpolation::kLinear) {
+    RowPoly* poly = row.poly[0].n == n ? &row.poly[0] : row.poly[1].n == n ? &row.poly[1] : nullptr;
+    if (poly == nullptr) {
+      poly = &row.poly[row.poly_next];
+      row.poly_next ^= 1;
+      poly->n = n;
+      LinearRowPoly(row, n, poly->c);
+    }
+    const double* c = poly->c;
+    *value = (((c[4] * f + c[3]) * f + c[2]) * f + c[1]) * f + c[0];
+    *d_value_d_f = ((4.0 * c[4] * f + 3.0 * c[3]) * f + 2.0 * c[2]) * f + c[1];
+    return;
+  }
+  const int power = config_.power;
+  const float* up = up_ + static_cast<size_t>(row.image_row) * num_cols_;
+  const int cols = num_cols_;
   auto at = [&](int j) { return (j >= 0 && j < cols) ? static_cast<double>(up[j]) : 0.0; };
   double s = 0.0, ds = 0.0;
-  const bool cubic = config_.interpolation == RangeInterpolation::kCubic;
   for (int p = row.pixel_begin; p < row.pixel_end; ++p) {
     const int j = bins_[static_cast<size_t>(p)] + n;
-    double m, dm;
-    if (cubic) {  // Catmull-Rom through up[j-1 .. j+2], f in [0, 1] between up[j] and up[j+1]
-      const double p0 = at(j - 1), p1 = at(j), p2 = at(j + 1), p3 = at(j + 2);
-      const double c1 = 0.5 * (p2 - p0);
-      const double c2 = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
-      const double c3 = 0.5 * (p3 - p0) + 1.5 * (p1 - p2);
-      m = p1 + f * (c1 + f * (c2 + f * c3));
-      dm = c1 + f * (2.0 * c2 + f * 3.0 * c3);
-    } else {
-      const double p1 = at(j), p2 = at(j + 1);
-      m = p1 + f * (p2 - p1);
-      dm = p2 - p1;
-    }
+    // Catmull-Rom through up[j-1 .. j+2], f in [0, 1] between up[j] and up[j+1].
+    const double p0 = at(j - 1), p1 = at(j), p2 = at(j + 1), p3 = at(j + 2);
+    const double c1 = 0.5 * (p2 - p0);
+    const double c2 = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
+    const double c3 = 0.5 * (p3 - p0) + 1.5 * (p1 - p2);
+    const double m = p1 + f * (c1 + f * (c2 + f * c3));
+    const double dm = c1 + f * (2.0 * c2 + f * 3.0 * c3);
     // weights_ = psi^power: (psi m)^power = w m^power.
     const double w = weights_[static_cast<size_t>(p)];
     const double mp1 = PowMinusOne(m, power);

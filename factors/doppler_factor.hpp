@@ -54,6 +54,7 @@ class DopplerFactor {
                          const DopplerFactorConfig& config = {});
 
   // The score at planar body velocity v = (vx, vy) [m/s] in the radar frame. T: double or Jet.
+  // Not thread-safe on one factor (it fills a per-row cache).
   template <typename T>
   T Score(const T* v_mps) const;
 
@@ -64,18 +65,33 @@ class DopplerFactor {
   const DopplerFactorConfig& config() const { return config_; }
 
  private:
+  // With linear interpolation a row's sum at integer shift n is a polynomial in the fraction f:
+  // sum_b w_b (A_b + f D_b)^power, A_b = up(b + n), D_b = up(b + n + 1) - A_b. Its coefficients
+  // are kept for the row's last two n, so the evaluations of a solve, whose shifts mostly stay
+  // within the same bin, cost O(1) per row instead of a pass over the row's pixels.
+  static constexpr int kNoShift = -2147483647 - 1;
+  struct RowPoly {
+    int n = kNoShift;
+    double c[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // coefficient of f^k
+  };
   struct Row {
     double gx, gy;        // shift_bins = gx * vx + gy * vy
     int pixel_begin = 0;  // into bins_ / weights_
     int pixel_end = 0;
     int image_row = 0;
+    RowPoly poly[2];    // the cache (linear interpolation); Score fills it
+    int poly_next = 0;  // the slot the next new n replaces
   };
   // Sum over the row's pixels of (psi * up(b + n + f))^power and its derivative in f, f in [0, 1].
-  void RowSum(const Row& row, int n, double f, double* value, double* d_value_d_f) const;
+  void RowSum(Row& row, int n, double f, double* value, double* d_value_d_f) const;
+  // The polynomial's coefficients at shift n (linear interpolation).
+  void LinearRowPoly(const Row& row, int n, double c[5]) const;
 
   DopplerFactorConfig config_;
   int num_cols_ = 0;
-  std::vector<Row> rows_;
+  // Mutable: Score caches the rows' polynomials (one factor must not be scored from two threads at
+  // once; the objective scores it on its calling thread only).
+  mutable std::vector<Row> rows_;
   std::vector<int> bins_;        // bin of each used down-image pixel
   std::vector<double> weights_;  // psi^power of each pixel
   const float* up_ = nullptr;    // the scan's up image (row-major, num_cols_ per row), a view
@@ -90,7 +106,7 @@ T DopplerFactor::Score(const T* v_mps) const {
     vy = (vx > T(3.0)) ? vy + T(config_.vy_bias_mps) : vy + vx * T(config_.vy_bias_mps / 3.0);
   }
   T score = T(0.0);
-  for (const Row& row : rows_) {
+  for (Row& row : rows_) {
     const T shift = row.gx * vx + row.gy * vy;  // bins
     // Sample up at b - shift = b + n + f with integer n and f in [0, 1).
     const double minus_shift = -ScalarPart(shift);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "core/radar/preprocess.hpp"
 #include "factors/simd_support.hpp"
@@ -74,26 +75,33 @@ TEST(DopplerFactor, ScoreMatchesBruteForce) {
   }
 }
 
-// The AVX2 and the baseline row sums do the same operations in the same order: the same bits.
-TEST(DopplerFactor, Avx2AndBaselineRowSumsGiveTheSameBits) {
-  if (!Avx2KernelsFlag().load()) GTEST_SKIP() << "no AVX2 on this CPU";
+// Linear interpolation caches each row's polynomial for its last two integer shifts: whatever
+// the order of the evaluations (repeats, two shifts alternating, a third one evicting), a factor's
+// score and gradient are those of a fresh factor evaluated once at the same velocity.
+TEST(DopplerFactor, CachedRowPolynomialsGiveTheFreshFactorsBits) {
   const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(6.0, 1.0));
+  const double k = 2.0 * s.beta_s / s.resolution_m;  // bins of shift per m/s along the beam
   for (int power = 1; power <= 4; ++power) {
     DopplerFactorConfig c;
     c.power = power;
-    const DopplerFactor f(s, c);
-    std::unique_ptr<ceres::FirstOrderFunction> fn(MakeDopplerFirstOrderFunction(&f));
-    for (const Eigen::Vector2d& v : {Eigen::Vector2d(0, 0), Eigen::Vector2d(6.03, 0.91),
-                                     Eigen::Vector2d(-3.3, 2.7), Eigen::Vector2d(25.1, -4.2)}) {
+    const DopplerFactor cached(s, c);
+    std::unique_ptr<ceres::FirstOrderFunction> fn(MakeDopplerFirstOrderFunction(&cached));
+    // Steps of 0.3 bins of the largest shift: rows cross integer shifts back and forth.
+    const double dv = 0.3 / k;
+    const std::vector<Eigen::Vector2d> sequence = {
+        {6.0, 1.0},          {6.0 + dv, 1.0}, {6.0, 1.0},     {6.0 + 2 * dv, 1.0 - dv},
+        {6.0 + dv, 1.0},     {6.0, 1.0},      {6.0, 1.0},     {-3.3, 2.7},
+        {6.0 + 5 * dv, 1.0}, {6.0, 1.0},      {6.0 + dv, 1.0}};
+    for (const Eigen::Vector2d& v : sequence) {
+      const DopplerFactor fresh(s, c);
+      std::unique_ptr<ceres::FirstOrderFunction> fresh_fn(MakeDopplerFirstOrderFunction(&fresh));
       double cost[2], grad[2][2];
-      for (int avx2 = 0; avx2 < 2; ++avx2) {
-        Avx2KernelsFlag().store(avx2 == 1);
-        ASSERT_TRUE(fn->Evaluate(v.data(), &cost[avx2], grad[avx2]));
-      }
-      Avx2KernelsFlag().store(true);
-      EXPECT_EQ(cost[0], cost[1]) << power;
+      ASSERT_TRUE(fn->Evaluate(v.data(), &cost[0], grad[0]));
+      ASSERT_TRUE(fresh_fn->Evaluate(v.data(), &cost[1], grad[1]));
+      EXPECT_EQ(cost[0], cost[1]) << "power " << power << " v " << v.transpose();
       EXPECT_EQ(grad[0][0], grad[1][0]) << power;
       EXPECT_EQ(grad[0][1], grad[1][1]) << power;
+      EXPECT_EQ(cached.Score(v), fresh.Score(v));
     }
   }
 }
