@@ -152,23 +152,30 @@ void BM_DopplerFactorBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_DopplerFactorBuild)->Unit(benchmark::kMillisecond);
 
+// Arg 0: linear interpolation, the same velocity every time: after the first evaluation every
+// row's polynomial is cached (a solve's typical evaluation). Arg 1: linear, three velocities whose
+// shifts differ by several bins in turn, so that every row misses its two-slot cache (a pass over
+// the pixels, the factor's first evaluation). Arg 2: cubic interpolation (never cached).
 void BM_DopplerFactorGradient(benchmark::State& state) {
   const auto& p = BenchPreprocessed();
   threedro::factors::DopplerFactorConfig config;
-  config.interpolation = state.range(0) == 0 ? threedro::factors::RangeInterpolation::kLinear
-                                             : threedro::factors::RangeInterpolation::kCubic;
+  config.interpolation = state.range(0) == 2 ? threedro::factors::RangeInterpolation::kCubic
+                                             : threedro::factors::RangeInterpolation::kLinear;
   const threedro::factors::DopplerFactor f(p, config);
   std::unique_ptr<ceres::FirstOrderFunction> fn(
       threedro::factors::MakeDopplerFirstOrderFunction(&f));
-  const double v[2] = {3.3, 0.4};
+  const double v[3][2] = {{3.3, 0.4}, {6.3, -2.6}, {9.3, 3.4}};
+  const int cycle = state.range(0) == 1 ? 3 : 1;
   double cost, grad[2];
+  int k = 0;
   for (auto _ : state) {
-    fn->Evaluate(v, &cost, grad);
+    fn->Evaluate(v[k], &cost, grad);
+    k = (k + 1) % cycle;
     benchmark::DoNotOptimize(cost);
   }
   state.counters["pixels"] = f.num_pixels();
 }
-BENCHMARK(BM_DopplerFactorGradient)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DopplerFactorGradient)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
