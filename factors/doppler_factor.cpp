@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "factors/simd_support.hpp"
@@ -84,27 +85,71 @@ inline double PowMinusOne(double x, int p) {
   }
 }
 
+typedef double V4d __attribute__((vector_size(32)));
+
 // sum_p w_p (A_p + f D_p)^P expanded in f: c[k] = binom(P, k) sum_p w_p A_p^(P - k) D_p^k, with
-// A_p = sample(j_p), D_p = sample(j_p + 1) - A_p at j_p = bins[p] + n.
+// A_p = sample(j_p), D_p = sample(j_p + 1) - A_p at j_p = bins[p] + n. Pixel p adds to lane p % 4
+// of each sum (four pixels side by side, then the tail one by one) and the lanes are added in a
+// fixed order, so the AVX2 and the baseline builds give the same bits.
 template <int P, class Sample>
-void RowPolynomial(const int* bins, const double* weights, int count, int n, const Sample& sample,
-                   double c[5]) {
-  double s[P + 1] = {};
-  for (int p = 0; p < count; ++p) {
-    const int j = bins[p] + n;
-    const double a = sample(j);
-    const double d = sample(j + 1) - a;
+__attribute__((always_inline)) inline void RowPolynomialImpl(const int* bins, const double* weights,
+                                                             int count, int n, const Sample& sample,
+                                                             double c[5]) {
+  V4d s[P + 1] = {};
+  int p = 0;
+  for (; p + 4 <= count; p += 4) {
+    const int* j = bins + p;
+    const V4d a = {sample(j[0] + n), sample(j[1] + n), sample(j[2] + n), sample(j[3] + n)};
+    const V4d b = {sample(j[0] + n + 1), sample(j[1] + n + 1), sample(j[2] + n + 1),
+                   sample(j[3] + n + 1)};
+    const V4d d = b - a;
+    V4d w;
+    std::memcpy(&w, weights + p, sizeof w);
+    V4d ap[P + 1], dp[P + 1];
+    ap[0] = dp[0] = V4d{1.0, 1.0, 1.0, 1.0};
+    for (int k = 1; k <= P; ++k) {
+      ap[k] = ap[k - 1] * a;
+      dp[k] = dp[k - 1] * d;
+    }
+    for (int k = 0; k <= P; ++k) s[k] += w * (ap[P - k] * dp[k]);
+  }
+  for (; p < count; ++p) {
+    const double a = sample(bins[p] + n);
+    const double d = sample(bins[p] + n + 1) - a;
     double ap[P + 1], dp[P + 1];
     ap[0] = dp[0] = 1.0;
     for (int k = 1; k <= P; ++k) {
       ap[k] = ap[k - 1] * a;
       dp[k] = dp[k - 1] * d;
     }
-    for (int k = 0; k <= P; ++k) s[k] += weights[p] * (ap[P - k] * dp[k]);
+    for (int k = 0; k <= P; ++k) s[k][p & 3] += weights[p] * (ap[P - k] * dp[k]);
   }
   constexpr double kBinomial[5][5] = {
       {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
-  for (int k = 0; k < 5; ++k) c[k] = k <= P ? kBinomial[P][k] * s[k] : 0.0;
+  for (int k = 0; k < 5; ++k) {
+    c[k] = k <= P ? kBinomial[P][k] * ((s[k][0] + s[k][1]) + (s[k][2] + s[k][3])) : 0.0;
+  }
+}
+
+template <int P, class Sample>
+THREEDRO_TARGET_AVX2 void RowPolynomialAvx2(const int* bins, const double* weights, int count,
+                                            int n, const Sample& sample, double c[5]) {
+  RowPolynomialImpl<P>(bins, weights, count, n, sample, c);
+}
+template <int P, class Sample>
+void RowPolynomialBaseline(const int* bins, const double* weights, int count, int n,
+                           const Sample& sample, double c[5]) {
+  RowPolynomialImpl<P>(bins, weights, count, n, sample, c);
+}
+
+template <int P, class Sample>
+void RowPolynomial(const int* bins, const double* weights, int count, int n, const Sample& sample,
+                   double c[5]) {
+  if (UseAvx2Kernels()) {
+    RowPolynomialAvx2<P>(bins, weights, count, n, sample, c);
+  } else {
+    RowPolynomialBaseline<P>(bins, weights, count, n, sample, c);
+  }
 }
 
 template <class Sample>
