@@ -43,7 +43,7 @@ float TakeDropped(cv::Mat* m, int dr, int dc) {
 // block and the source, every non-zero cell is then inside the destination.
 void MoveBlock(cv::Mat* buf, int n, int src_r, int src_c, int dst_r, int dst_c, int old_r,
                int old_c) {
-  const int N = buf->rows;
+  const int N = buf->cols;  // the raw buffer has a padding row below the square
   const int c0 = std::max(0, -src_c), c1 = std::min(n, N - src_c);  // source columns inside
   auto copy_row = [&](int r) {
     float* dst = buf->ptr<float>(dst_r + r) + dst_c;
@@ -107,7 +107,9 @@ LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
       std::ceil((config.max_range_m + config.recentre_margin_m) / config.resolution_m));
   const int n = 2 * half_cells_ + 1;
   const int buffer = n + 2 * kSlackCells;
-  raw_buffer_ = cv::Mat::zeros(buffer, buffer, CV_32F);
+  // One row more than the square: a group of cells stored back whole at the end of the last row
+  // (GapRunArgs::exclusive) stays inside the allocation.
+  raw_buffer_ = cv::Mat::zeros(buffer + 1, buffer, CV_32F);
   blurred_buffer_ = cv::Mat::zeros(buffer, buffer, CV_32F);
   const cv::Rect window(window_col_, window_row_, n, n);
   raw_ = raw_buffer_(window);
@@ -146,7 +148,7 @@ bool LocalMap::Recentre(const Eigen::Vector2d& p) {
   // kSlackCells / shift recentres).
   const int n = raw_.rows;
   int to_r = window_row_ + dr, to_c = window_col_ + dc;
-  const int last = raw_buffer_.rows - n;
+  const int last = raw_buffer_.cols - n;
   if (to_r < 0 || to_r > last || to_c < 0 || to_c > last) {
     for (cv::Mat* buf : {&raw_buffer_, &blurred_buffer_}) {
       MoveBlock(buf, n, to_r, to_c, kSlackCells, kSlackCells, window_row_, window_col_);
@@ -313,6 +315,7 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
     args.end_a = rays[end_first];
     args.end_b = rays[M];
     args.inc = inc;
+    args.exclusive = shared_ == nullptr && threads == 1;
     args.blocks_per_row = blocks_;
     args.marks = marks.data();
     args.dirty = &my_dirty;

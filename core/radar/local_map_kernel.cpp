@@ -166,7 +166,11 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
       c_last = has_u ? u1 : l1;
     }
     const RayRow a = MakeRayRow(ra, ya0, x), b = MakeRayRow(rb, yb0, x);
-    const RayRow ea = MakeRayRow(g.end_a, yea0, x), eb = MakeRayRow(g.end_b, yeb0, x);
+    RayRow ea = {}, eb = {};
+    if (g.end_test) {
+      ea = MakeRayRow(g.end_a, yea0, x);
+      eb = MakeRayRow(g.end_b, yeb0, x);
+    }
     const double dx = x - g.centre_x_m;
     const float dxdx = static_cast<float>(dx * dx);
     const V8f c_last_f = zf + static_cast<float>(c_last - cc);
@@ -207,15 +211,24 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
       const V8f fb_b = (root_b - sb) * inv_bin;
       const V8i ok_a = m & (fb_a >= 0.0f) & (fb_a < last_bin);
       const V8i ok_b = m & (fb_b >= 0.0f) & (fb_b < last_bin);
-      if (LaneBits(ok_a | ok_b) == 0) continue;
       V8f va, vb;
       Interpolate(g.row_a, fb_a, ok_a, &va);
       Interpolate(g.row_b, fb_b, ok_b, &vb);
       const V8f sample = va + q * (vb - va);
-      const unsigned bits = LaneBits(m & (sample > zf));
+      const V8i write = m & (sample > zf);
+      const unsigned bits = LaneBits(write);
       if (bits == 0) continue;
       const V8f add = g.inc * sample;
-      if (bits == 0xFFu) {
+      if (g.exclusive) {
+        // No other thread writes the grid: the eight cells are read and stored back, the unwritten
+        // ones unchanged (no branch per cell).
+        V8f cur;
+        std::memcpy(&cur, out + c, sizeof cur);
+        const V8f next = write ? cur + add : cur;
+        std::memcpy(out + c, &next, sizeof next);
+        const V8f written = write ? next : zf;
+        mx8 = mx8 < written ? written : mx8;
+      } else if (bits == 0xFFu) {
         // All eight cells are written (and inside [c, c_last]).
         V8f cur;
         std::memcpy(&cur, out + c, sizeof cur);

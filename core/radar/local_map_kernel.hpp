@@ -44,6 +44,10 @@ struct GapRunArgs {
   bool end_test = false;
   MapRay end_a, end_b;
   float inc = 0.0f;
+  // No other thread writes the grid during the call, and the 7 floats after each row's
+  // last column are addressable: a group of cells is then stored back whole (the cells it does not
+  // write keep their values) instead of cell by cell.
+  bool exclusive = false;
   // Refresh marks of the written cells' blocks (kMapBlockCells square, blocks_per_row per grid
   // side): a block is appended to *dirty the first time it is marked.
   int blocks_per_row = 0;
