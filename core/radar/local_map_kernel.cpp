@@ -16,6 +16,7 @@ namespace {
 using namespace kernel;  // NOLINT: the vector types
 
 constexpr int kLanes = 8;
+constexpr int kPrefetchRows = 2;
 
 // Bit l set when lane l of the mask is set.
 __attribute__((always_inline)) inline unsigned LaneBits(const V8i& m) {
@@ -164,6 +165,15 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
       if (!has_l && !has_u) continue;
       c_first = has_l ? l0 : u0;
       c_last = has_u ? u1 : l1;
+    }
+    // The cells of the grid row kPrefetchRows ahead (rows are 13 KB apart, which the hardware
+    // prefetcher does not follow): requested now, so that their misses overlap this row's work.
+    // About the same columns: the run's columns move by under a cell per row. Map stage -0.7 to
+    // -1 ms (docs/performance.md).
+    if (r + kPrefetchRows <= g.row_last) {
+      const float* ahead = out + static_cast<size_t>(kPrefetchRows) * g.cols;
+      __builtin_prefetch(ahead + c_first, 1);
+      __builtin_prefetch(ahead + c_last, 1);
     }
     const RayRow a = MakeRayRow(ra, ya0, x), b = MakeRayRow(rb, yb0, x);
     RayRow ea = {}, eb = {};
