@@ -168,8 +168,9 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
     }
     // The cells of the grid row kPrefetchRows ahead (rows are 13 KB apart, which the hardware
     // prefetcher does not follow): requested now, so that their misses overlap this row's work.
-    // About the same columns: the run's columns move by under a cell per row. Map stage -0.7 to
-    // -1 ms (docs/performance.md).
+    // This row's first and last columns stand for the next rows' (a narrow span moves little
+    // from row to row; a wide one is read contiguously). Map stage -0.7 to -1 ms
+    // (docs/performance.md).
     if (r + kPrefetchRows <= g.row_last) {
       const float* ahead = out + static_cast<size_t>(kPrefetchRows) * g.cols;
       __builtin_prefetch(ahead + c_first, 1);
