@@ -85,7 +85,7 @@ inline double PowMinusOne(double x, int p) {
   }
 }
 
-typedef double V4d __attribute__((vector_size(32)));
+using core::kernel::V4d;  // four doubles (GNU vector; element-wise IEEE operations)
 
 // sum_p w_p (A_p + f D_p)^P expanded in f: c[k] = binom(P, k) sum_p w_p A_p^(P - k) D_p^k, with
 // A_p = sample(j_p), D_p = sample(j_p + 1) - A_p at j_p = bins[p] + n. Pixel p adds to lane p % 4

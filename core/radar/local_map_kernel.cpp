@@ -88,12 +88,12 @@ __attribute__((always_inline)) inline RayRow MakeRayRow(const MapRay& ray, float
           static_cast<float>(ex * ex)};
 }
 
+}  // namespace
+
 // The cell loop in float, 8 cells side by side. The per-row bounds stay in double (they only
 // narrow the columns, with a cell of slack); the per-cell geometry is relative to each ray's
 // origin (|offsets| <= a few hundred metres: float keeps them to ~10 um, a 0.1 m cell and a
 // 4.4 cm bin need far less).
-}  // namespace
-
 THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max), (g, raw_max)) {
   if (g.bins < 2) return raw_max;  // no bin pair to interpolate: every sample is 0
   const MapRay& ra = g.a;
