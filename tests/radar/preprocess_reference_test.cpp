@@ -198,6 +198,11 @@ bool BitEqual(const MatrixXfRow& a, const MatrixXfRow& b) {
          std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<size_t>(a.size())) == 0;
 }
 
+// All three images (up, down, registered) the same bits.
+bool ImagesBitEqual(const PreprocessedScan& a, const PreprocessedScan& b) {
+  return BitEqual(a.up, b.up) && BitEqual(a.down, b.down) && BitEqual(a.image, b.image);
+}
+
 float MaxAbsDiff(const MatrixXfRow& a, const MatrixXfRow& b) {
   return a.size() == 0 ? 0.0f : (a - b).cwiseAbs().maxCoeff();
 }
@@ -227,8 +232,7 @@ TEST(PreprocessReference, DopplerBitIdenticalForPngPowersAnyThreads) {
     got.image(0, 0) = -0.0f;
     got.zero_border_begin = got.zero_border_end = -1;
     Preprocess(s, config, &got);
-    EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
-                BitEqual(got.image, want.image));
+    EXPECT_TRUE(ImagesBitEqual(got, want));
   }
 }
 
@@ -245,22 +249,24 @@ TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
       config.min_range_m = max_range_m > 50.0 ? 4.0 : 10.0;
       const PreprocessedScan want = reference::Preprocess(*scan, config);
       Preprocess(*scan, config, &got);
-      EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
-                  BitEqual(got.image, want.image))
+      EXPECT_TRUE(ImagesBitEqual(got, want))
           << max_range_m << " m, " << scan->num_bins() << " bins";
     }
   }
   // Images moved to another scan take their border record along.
+  const int begin_before = got.zero_border_begin, end_before = got.zero_border_end;
+  ASSERT_GE(begin_before, 0);
   PreprocessedScan other;
   SwapImages(&got, &other);
+  EXPECT_EQ(other.zero_border_begin, begin_before);
+  EXPECT_EQ(other.zero_border_end, end_before);
   EXPECT_EQ(got.zero_border_begin, -1);
   PreprocessConfig last;
   last.max_range_m = 20.0;
   last.min_range_m = 10.0;
   Preprocess(s, last, &other);
   const PreprocessedScan want_last = reference::Preprocess(s, last);
-  EXPECT_TRUE(BitEqual(other.up, want_last.up) && BitEqual(other.down, want_last.down) &&
-              BitEqual(other.image, want_last.image));
+  EXPECT_TRUE(ImagesBitEqual(other, want_last));
   // A rejected scan between two good ones leaves the next one right.
   RadarScan bad = s;
   bad.power(3, 5) = std::numeric_limits<float>::quiet_NaN();
@@ -269,8 +275,7 @@ TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
   EXPECT_THROW(Preprocess(bad, config, &got), DataError);
   Preprocess(s, config, &got);
   const PreprocessedScan want = reference::Preprocess(s, config);
-  EXPECT_TRUE(BitEqual(got.up, want.up) && BitEqual(got.down, want.down) &&
-              BitEqual(got.image, want.image));
+  EXPECT_TRUE(ImagesBitEqual(got, want));
 }
 
 TEST(PreprocessReference, SingleChirpBitIdenticalForAnyPowersAndThreads) {
