@@ -15,6 +15,12 @@ inline double UsToS(Time_us t_us) { return static_cast<double>(t_us) * 1e-6; }
 
 using Matrix4d = Eigen::Matrix4d;
 using MatrixXfRow = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using MatrixXu8Row = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The power a radar byte stands for: byte / 255 in float, correctly rounded (division, not a
+// multiply by the reciprocal), in [0, 1].
+inline float PowerOfByte(std::uint8_t b) { return static_cast<float>(b) / 255.0f; }
+
 
 // What byte 10 of each polar row means.
 enum class RadarByte10 {

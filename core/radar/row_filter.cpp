@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "core/radar/kernel_clones.hpp"
+#include "core/types.hpp"
 
 namespace threedro::core {
 namespace {
@@ -328,6 +329,50 @@ THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {
   return s0 + lo[1] + lo[2] + lo[3] + hi[0] + hi[1] + hi[2] + hi[3];
 }
 
+namespace {
+
+// PowerOfByte of x[0, 8): byte -> int -> float (exact: a byte fits a float's significand), then
+// the division by 255.0f, which IEEE rounds correctly in every lane just as in scalar code. The
+// ints built element by element let the AVX2 build load and widen in one instruction.
+__attribute__((always_inline)) inline void PowersOfBytes(const std::uint8_t* x, V8f* p) {
+  const V8i i = {x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]};
+  *p = __builtin_convertvector(i, V8f) / 255.0f;
+}
+
+// Adds the powers of x[0, 8), in double, to the accumulators lo (the first 4) and hi.
+__attribute__((always_inline)) inline void AddPowersOfBytes(const std::uint8_t* x, V4d* lo,
+                                                            V4d* hi) {
+  V8f p;
+  PowersOfBytes(x, &p);
+  const V4d d0 = {p[0], p[1], p[2], p[3]};
+  const V4d d1 = {p[4], p[5], p[6], p[7]};
+  *lo += d0;
+  *hi += d1;
+}
+
+}  // namespace
+
+// Why any order of the additions gives the same double: each power PowerOfByte(b) is +0.0f (b = 0)
+// or a float in [1/255, 1] with a 24-bit significand and an exponent of at least -8 (1/255 >
+// 2^-8), so a multiple of 2^-31; so is every partial sum, which lies in [0, n] with n < 2^22. A
+// double holds every multiple of 2^-31 below 2^22 exactly (22 + 31 = 53 significant bits), so
+// every addition is exact and the result is the exact sum, the same as SumRow of the powers.
+THREEDRO_RADAR_KERNEL(double, SumPowerBytes, (const std::uint8_t* x, int n), (x, n)) {
+  V4d a0 = {}, a1 = {}, a2 = {}, a3 = {};
+  int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {
+    AddPowersOfBytes(x + c, &a0, &a1);
+    AddPowersOfBytes(x + c + kLanes, &a2, &a3);
+    AddPowersOfBytes(x + c + 2 * kLanes, &a0, &a1);
+    AddPowersOfBytes(x + c + 3 * kLanes, &a2, &a3);
+  }
+  for (; c + kLanes <= n; c += kLanes) AddPowersOfBytes(x + c, &a0, &a1);
+  double s = 0.0;
+  for (; c < n; ++c) s += PowerOfByte(x[c]);
+  const V4d a = (a0 + a1) + (a2 + a3);
+  return s + a[0] + a[1] + a[2] + a[3];
+}
+
 THREEDRO_RADAR_KERNEL(bool, AllFinite, (const float* x, int n), (x, n)) {
   // A float is NaN or infinite exactly when its exponent bits are all ones.
   constexpr std::uint32_t kExponent = 0x7f800000u;
@@ -390,6 +435,26 @@ THREEDRO_RADAR_KERNEL(void, SubtractRow, (const float* x, int n, float value, fl
     }
   }
   for (; c < n; ++c) y[c] = x[c] - value;
+}
+
+THREEDRO_RADAR_KERNEL(void, SubtractPowerBytes,
+                      (const std::uint8_t* x, int n, float value, float* y), (x, n, value, y)) {
+  int c = 0;
+  for (; c + 4 * kLanes <= n; c += 4 * kLanes) {
+    for (int k = 0; k < 4; ++k) {
+      V8f p;
+      PowersOfBytes(x + c + k * kLanes, &p);
+      const V8f d = p - value;
+      std::memcpy(y + c + k * kLanes, &d, sizeof d);
+    }
+  }
+  for (; c + kLanes <= n; c += kLanes) {
+    V8f p;
+    PowersOfBytes(x + c, &p);
+    const V8f d = p - value;
+    std::memcpy(y + c, &d, sizeof d);
+  }
+  for (; c < n; ++c) y[c] = PowerOfByte(x[c]) - value;
 }
 
 namespace {

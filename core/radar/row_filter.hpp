@@ -6,6 +6,8 @@
 // is compiled twice (AVX2 and baseline SSE2); a call takes the AVX2 build where the CPU has it.
 #pragma once
 
+#include <cstdint>
+
 namespace threedro::core {
 
 // out[c] = sum over r in [0, num_src), then t in [0, taps), of weights[r][t] * src[r][c + t],
@@ -50,6 +52,10 @@ RowMoments CorrelateRowsMoments(const float* const* src, const float* const* wei
 // double as a single serial sum.
 double SumRow(const float* x, int n);
 
+// Sum in double of PowerOfByte(x[j]) (core/types.hpp) over j in [0, n), n < 2^22: bit for bit
+// SumRow of those powers, since both sums are exact (see row_filter.cpp), whatever the order.
+double SumPowerBytes(const std::uint8_t* x, int n);
+
 // True when every x[0, n) is finite (no NaN or infinity).
 bool AllFinite(const float* x, int n);
 
@@ -57,6 +63,9 @@ bool AllFinite(const float* x, int n);
 void SubtractClampRow(const float* x, int n, float threshold, float* y);
 // y[c] = x[c] - value for c in [0, n); y may equal x.
 void SubtractRow(const float* x, int n, float value, float* y);
+// y[c] = PowerOfByte(x[c]) - value for c in [0, n): SubtractRow of the powers, the same bits.
+// With value 0.0f it gives the powers themselves (p - 0.0f is p for p >= 0, +0.0f for +0.0f).
+void SubtractPowerBytes(const std::uint8_t* x, int n, float value, float* y);
 
 // Sets x[0, n) to +0.0f, writing only when some element is not already +0.0f: a recycled
 // buffer's out-of-window bins are zero already, and reading them costs about half the memory

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/radar/kernel_clones.hpp"
+#include "core/types.hpp"
 #include "radar/kernel_builds.hpp"
 #include "radar/plain_moments.hpp"
 
@@ -199,6 +200,102 @@ TEST(CorrelateRowsMoments, SameBitsAsCorrelationThenMoments) {
         }
       }
     }
+  });
+}
+
+// Rows of bytes for the byte kernels: every byte value in order, then random bytes.
+std::vector<std::uint8_t> ByteRow(int n, std::mt19937* rng) {
+  std::vector<std::uint8_t> x(static_cast<size_t>(n));
+  for (int c = 0; c < n; ++c) {
+    x[static_cast<size_t>(c)] = static_cast<std::uint8_t>(c < 256 ? c : (*rng)() % 256);
+  }
+  return x;
+}
+
+std::vector<float> PowersOf(const std::uint8_t* x, int n) {
+  std::vector<float> p(static_cast<size_t>(n));
+  for (int c = 0; c < n; ++c) p[static_cast<size_t>(c)] = PowerOfByte(x[c]);
+  return p;
+}
+
+TEST(PowerOfByte, IsTheCorrectlyRoundedQuotientAndAMultipleOfTwoToTheMinus31) {
+  for (int b = 0; b < 256; ++b) {
+    const float p = PowerOfByte(static_cast<std::uint8_t>(b));
+    // Correctly rounded: no float lies strictly between p and b / 255 on the other side.
+    const double exact = b / 255.0;
+    EXPECT_LE(std::abs(p - exact), std::abs(std::nextafter(p, 2.0f) - exact)) << b;
+    EXPECT_LE(std::abs(p - exact), std::abs(std::nextafter(p, -1.0f) - exact)) << b;
+    const double scaled = std::ldexp(static_cast<double>(p), 31);
+    EXPECT_EQ(scaled, std::floor(scaled)) << b;  // the premise of SumPowerBytes' exactness
+  }
+  EXPECT_EQ(PowerOfByte(0), 0.0f);
+  EXPECT_FALSE(std::signbit(PowerOfByte(0)));
+  EXPECT_EQ(PowerOfByte(255), 1.0f);
+}
+
+TEST(PowerByteKernels, SubtractPowerBytesSameBitsAsSubtractRowOfThePowers) {
+  std::mt19937 rng(8);
+  ForEachKernelBuild([&] {
+    for (int n : {0, 1, 7, 8, 9, 31, 32, 33, 63, 256, 300, 1811}) {
+      for (int offset : {0, 3}) {  // unaligned rows too
+        const std::vector<std::uint8_t> bytes = ByteRow(n + offset, &rng);
+        const std::uint8_t* x = bytes.data() + offset;
+        const std::vector<float> p = PowersOf(x, n);
+        for (float value : {0.0f, 0.375f, 0.1f, -0.2f, 1.0f}) {
+          std::vector<float> want(static_cast<size_t>(n)), plain(static_cast<size_t>(n));
+          std::vector<float> got(static_cast<size_t>(n), 5.0f);
+          for (int c = 0; c < n; ++c) plain[static_cast<size_t>(c)] = PowerOfByte(x[c]) - value;
+          SubtractRow(p.data(), n, value, want.data());
+          SubtractPowerBytes(x, n, value, got.data());
+          EXPECT_TRUE(SameBits(got, want)) << n << " value " << value;
+          EXPECT_TRUE(SameBits(got, plain)) << n << " value " << value;
+          if (value == 0.0f) {
+            EXPECT_TRUE(SameBits(got, p)) << n;  // the powers themselves
+          }
+        }
+      }
+    }
+  });
+}
+
+// The exact sum of the powers, in units of 2^-31 (each power is an integer number of them).
+double ExactPowerSum(const std::uint8_t* x, int n) {
+  std::int64_t units = 0;
+  for (int c = 0; c < n; ++c) {
+    units += static_cast<std::int64_t>(std::ldexp(static_cast<double>(PowerOfByte(x[c])), 31));
+  }
+  return std::ldexp(static_cast<double>(units), -31);
+}
+
+TEST(PowerByteKernels, SumPowerBytesIsExactInAnyOrder) {
+  std::mt19937 rng(9);
+  ForEachKernelBuild([&] {
+    std::vector<std::vector<std::uint8_t>> rows;
+    for (int n : {0, 1, 7, 8, 9, 31, 32, 33, 256, 1811, 4474, 6848})
+      rows.push_back(ByteRow(n, &rng));
+    rows.emplace_back(6848, 255);  // a Boreas-RT row at full power: the largest sum of a row
+    rows.emplace_back(4095, 1);    // the smallest nonzero power, many times
+    std::vector<std::uint8_t> sparse(6848, 0);  // a few bright bins among zeros, one in the tail
+    for (int c : {5, 700, 6847}) sparse[static_cast<size_t>(c)] = 200;
+    rows.push_back(sparse);
+    for (const std::vector<std::uint8_t>& row : rows) {
+      for (int offset : {0, 1}) {
+        if (offset > static_cast<int>(row.size())) continue;
+        const std::uint8_t* x = row.data() + offset;
+        const int n = static_cast<int>(row.size()) - offset;
+        double serial = 0.0;
+        for (int c = 0; c < n; ++c) serial += PowerOfByte(x[c]);
+        double reversed = 0.0;
+        for (int c = n - 1; c >= 0; --c) reversed += PowerOfByte(x[c]);
+        const double got = SumPowerBytes(x, n);
+        const std::vector<float> p = PowersOf(x, n);
+        EXPECT_TRUE(SameBits(got, serial)) << n;
+        EXPECT_TRUE(SameBits(got, reversed)) << n;
+        EXPECT_TRUE(SameBits(got, SumRow(p.data(), n))) << n;
+        EXPECT_TRUE(SameBits(got, ExactPowerSum(x, n))) << n;
+      }
+    }
+    EXPECT_EQ(SumPowerBytes(rows[rows.size() - 3].data(), 6848), 6848.0);
   });
 }
 
