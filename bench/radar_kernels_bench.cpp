@@ -30,19 +30,19 @@ const RadarScan& BenchScan() {
     s.resolution_m = 0.04381;
     s.range_offset_m = -0.31;
     s.byte10_meaning = threedro::core::RadarByte10::kChirp;
-    s.power.resize(rows, bins);
+    s.power_bytes.resize(rows, bins);
     std::mt19937 rng(1);
-    std::uniform_real_distribution<float> noise(0.0f, 0.15f);
+    std::uniform_int_distribution<int> noise(0, 38);  // powers 0 to 0.15
     std::uniform_int_distribution<int> bin(100, 4500);
     for (int i = 0; i < rows; ++i) {
       s.azimuth_times_us.push_back(625 * i);
       s.encoders.push_back(static_cast<std::uint16_t>(7 + 14 * i));
       s.azimuths_rad.push_back((7 + 14 * i) * 2.0 * M_PI / 5600.0);
       s.byte10.push_back(i % 2 == 0 ? 0 : 255);
-      for (int c = 0; c < bins; ++c) s.power(i, c) = noise(rng);
+      for (int c = 0; c < bins; ++c) s.power_bytes(i, c) = static_cast<std::uint8_t>(noise(rng));
       for (int k = 0; k < 20; ++k) {
         const int b = bin(rng);
-        for (int d = -2; d <= 2; ++d) s.power(i, b + d) = 0.9f;
+        for (int d = -2; d <= 2; ++d) s.power_bytes(i, b + d) = 230;  // power 0.9
       }
     }
     return s;
@@ -55,7 +55,7 @@ void BM_GpInterpolateOneChirp(benchmark::State& state) {
   const threedro::core::GpChirpInterpolator gp;
   MatrixXfRow out;
   for (auto _ : state) {
-    gp.Interpolate(s.power, 0, 0.1f, 99, 4573, &out);  // the 4-200 m window
+    gp.Interpolate(s.power_bytes, 0, 0.1f, 99, 4573, &out);  // the 4-200 m window
     benchmark::DoNotOptimize(out.data());
   }
 }
@@ -112,7 +112,7 @@ void BM_DecodeRadarPng(benchmark::State& state) {
   for (auto _ : state) {
     if (state.range(0) == 1) {
       threedro::core::DecodeRadarPng("1733239501859565.png", bytes, {}, &scan);
-      benchmark::DoNotOptimize(scan.power.data());
+      benchmark::DoNotOptimize(scan.power_bytes.data());
     } else if (state.range(0) == 2) {
       threedro::core::DecodePngGray8(bytes.data(), bytes.size(), &image);
       benchmark::DoNotOptimize(image.pixels.data());

@@ -21,7 +21,6 @@ using MatrixXu8Row = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic,
 // multiply by the reciprocal), in [0, 1].
 inline float PowerOfByte(std::uint8_t b) { return static_cast<float>(b) / 255.0f; }
 
-
 // What byte 10 of each polar row means.
 enum class RadarByte10 {
   kChirp,  // Boreas-RT: 255 up-chirp, 0 down-chirp (alternating by azimuth)
@@ -38,11 +37,11 @@ struct RadarScan {
   RadarByte10 byte10_meaning = RadarByte10::kValid;
   double resolution_m = 0.0;    // range bin size
   double range_offset_m = 0.0;  // range_m = bin * resolution_m + range_offset_m
-  MatrixXfRow power;            // rows x bins, byte / 255 in [0, 1]
+  MatrixXu8Row power_bytes;     // rows x bins as stored; the power is PowerOfByte(byte), in [0, 1]
   std::string source;           // the file it came from, for error messages
 
-  int num_azimuths() const { return static_cast<int>(power.rows()); }
-  int num_bins() const { return static_cast<int>(power.cols()); }
+  int num_azimuths() const { return static_cast<int>(power_bytes.rows()); }
+  int num_bins() const { return static_cast<int>(power_bytes.cols()); }
   bool has_doppler() const { return byte10_meaning == RadarByte10::kChirp; }
   // True when row i was measured with an up-chirp (Boreas-RT byte 255).
   bool is_up_chirp(int i) const { return byte10[static_cast<size_t>(i)] == 255; }

@@ -44,12 +44,11 @@ Grid MakeGrid(const ScanDisplayConfig& c) {
   return g;
 }
 
-cv::Mat ToGray8(const core::MatrixXfRow& img) {
-  cv::Mat f(static_cast<int>(img.rows()), static_cast<int>(img.cols()), CV_32F,
-            const_cast<float*>(img.data()));
-  cv::Mat out;
-  f.convertTo(out, CV_8U, 255.0);  // saturates outside [0, 1]
-  return out;
+// A copy of the raw scan's bytes as an 8-bit image (the power is byte / 255).
+cv::Mat ToGray8(const core::MatrixXu8Row& bytes) {
+  return cv::Mat(static_cast<int>(bytes.rows()), static_cast<int>(bytes.cols()), CV_8U,
+                 const_cast<std::uint8_t*>(bytes.data()))
+      .clone();
 }
 
 // Polar image (rows evenly spaced over 2 pi from azimuth0_rad) resampled bilinearly onto the
@@ -231,7 +230,7 @@ ScanDisplayImages ScanDisplay::Render(const ScanDisplayInput& in) const {
   }
   const Grid g = MakeGrid(config_);
   ScanDisplayImages out;
-  out.polar = ToGray8(in.raw->power);
+  out.polar = ToGray8(in.raw->power_bytes);
   if (in.pre->has_doppler && in.pre->up.size() > 0 && in.pre->down.size() > 0) {
     const double a0 = in.pre->azimuths_rad.front();
     out.up = PolarToCartesian(in.pre->up, a0, in.pre->resolution_m, in.pre->range_offset_m, g);

@@ -35,16 +35,6 @@ void WriteInt64Le(std::int64_t value, std::uint8_t* p) {
   for (int k = 0; k < 8; ++k, v >>= 8) p[k] = static_cast<std::uint8_t>(v & 0xff);
 }
 
-// Powers from bytes: byte / 255 in float, correctly rounded (as the division has always given).
-// Written as a plain loop that the compiler vectorises; on x86-64 Linux built twice (AVX2 and
-// baseline) and picked at load time. Division, not a reciprocal multiply, keeps it exact.
-#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((target_clones("avx2", "default")))
-#endif
-void BytesToPower(const std::uint8_t* bytes, int n, float* power) {
-  for (int j = 0; j < n; ++j) power[j] = static_cast<float>(bytes[j]) / 255.0f;
-}
-
 std::string Row(int i) { return "azimuth row " + std::to_string(i) + ": "; }
 
 }  // namespace
@@ -152,7 +142,7 @@ void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& p
   scan.encoders.resize(static_cast<size_t>(rows));
   scan.azimuths_rad.resize(static_cast<size_t>(rows));
   scan.byte10.resize(static_cast<size_t>(rows));
-  scan.power.resize(rows, bins);  // no reallocation when the size is unchanged
+  scan.power_bytes.resize(rows, bins);  // no reallocation when the size is unchanged
   const double rad_per_count = 2.0 * M_PI / options.encoder_size;
   for (int i = 0; i < rows; ++i) {
     const std::uint8_t* row = pixels + static_cast<std::size_t>(i) * stride;
@@ -180,8 +170,8 @@ void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& p
       }
     }
     scan.azimuths_rad[k] = scan.encoders[k] * rad_per_count;
-    BytesToPower(row + kRadarMetaColumns, bins,
-                 scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins);
+    std::memcpy(scan.power_bytes.data() + static_cast<std::ptrdiff_t>(i) * bins,
+                row + kRadarMetaColumns, static_cast<size_t>(bins));
   }
 
   scan.stamp_us = TimeFromFileName(name).value_or(scan.azimuth_times_us.front());
@@ -253,12 +243,9 @@ void WriteRadarPng(const std::string& path, const RadarScan& scan) {
     row[8] = static_cast<std::uint8_t>(scan.encoders[k] & 0xff);
     row[9] = static_cast<std::uint8_t>(scan.encoders[k] >> 8);
     row[10] = scan.byte10[k];
-    const float* p = scan.power.data() + static_cast<std::ptrdiff_t>(i) * bins;
-    for (int j = 0; j < bins; ++j) {
-      // NaN maps to 0 (the comparison is false), anything else is clamped to [0, 1].
-      const float v = p[j] > 0.0f ? std::min(p[j], 1.0f) : 0.0f;
-      row[kRadarMetaColumns + j] = static_cast<std::uint8_t>(std::lround(v * 255.0f));
-    }
+    std::memcpy(row + kRadarMetaColumns,
+                scan.power_bytes.data() + static_cast<std::ptrdiff_t>(i) * bins,
+                static_cast<size_t>(bins));
   }
   std::vector<unsigned char> buf;
   bool ok = false;

@@ -2,7 +2,7 @@
 //   bytes 0-7  int64 azimuth timestamp [us], little-endian
 //   bytes 8-9  uint16 encoder count, azimuth = encoder * 2 pi / encoder_size
 //   byte  10   Boreas-RT chirp type (255 up, 0 down) or older valid flag (255 measured)
-//   bytes 11.. range bins, power = byte / 255
+//   bytes 11.. range bins, power = byte / 255 (kept as the bytes: RadarScan::power_bytes)
 #pragma once
 
 #include <optional>
@@ -42,15 +42,15 @@ RadarScan ReadRadarPng(const std::string& path, const RadarPngOptions& options =
 RadarScan DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
                          const RadarPngOptions& options = {});
 
-// Same, into *out, reusing its buffers when the sizes match (a fresh 11 MB power image per scan
-// costs page faults): a reader of many scans should keep one RadarScan. On a DataError *out is
+// Same, into *out, reusing its buffers when the sizes match (a fresh 2.7 MB image per scan costs
+// page faults): a reader of many scans should keep one RadarScan. On a DataError *out is
 // left in an unspecified (but valid) state.
 void ReadRadarPng(const std::string& path, const RadarPngOptions& options, RadarScan* out);
 void DecodeRadarPng(const std::string& name, const std::vector<unsigned char>& png_bytes,
                     const RadarPngOptions& options, RadarScan* out);
 
-// Writes the exact on-disk layout (8-bit grayscale PNG, rows x (11 + bins)); power is
-// quantised as round(255 * clamp(p, 0, 1)). Written to a temporary name, then renamed.
+// Writes the exact on-disk layout (8-bit grayscale PNG, rows x (11 + bins)), the power bytes as
+// they are. Written to a temporary name, then renamed.
 void WriteRadarPng(const std::string& path, const RadarScan& scan);
 
 // Resolution by acquisition time and bin count (Oxford: 3768 bins at 0.0438 m).

@@ -83,41 +83,44 @@ void NeededRows(int scan_rows, int half_rows, int parity, int row_begin, int row
   *count = last > f ? (last - f + 1) / 2 : 0;
 }
 
-// Stores scan row r of `in` (bins [rows.bin_begin, rows.bin_end)) minus the mean, zero-padded.
-void StoreRow(const MatrixXfRow& in, int r, int hb, GpChirpRows* rows) {
+// Stores the powers of scan row r (bins [rows.bin_begin, rows.bin_end)) minus the mean,
+// zero-padded.
+void StoreRow(const MatrixXu8Row& power_bytes, int r, int hb, GpChirpRows* rows) {
   const int width = rows->bin_end - rows->bin_begin;
   float* dst = rows->row(r);
   std::fill(dst, dst + hb, 0.0f);
-  if (width > 0) SubtractRow(in.row(r).data() + rows->bin_begin, width, rows->mean, dst + hb);
+  if (width > 0) {
+    SubtractPowerBytes(power_bytes.row(r).data() + rows->bin_begin, width, rows->mean, dst + hb);
+  }
   std::fill(dst + hb + std::max(width, 0), dst + rows->padded, 0.0f);
 }
 
 }  // namespace
 
-void GpChirpInterpolator::LoadRows(const MatrixXfRow& in, int parity, float mean, int bin_begin,
-                                   int bin_end, int row_begin, int row_end,
+void GpChirpInterpolator::LoadRows(const MatrixXu8Row& power_bytes, int parity, float mean,
+                                   int bin_begin, int bin_end, int row_begin, int row_end,
                                    GpChirpRows* rows) const {
-  const int scan_rows = static_cast<int>(in.rows());
+  const int scan_rows = static_cast<int>(power_bytes.rows());
   const int hr = config_.half_rows;
   const int hb = config_.half_bins;
   rows->parity = parity;
   rows->scan_rows = scan_rows;
   rows->mean = mean;
   rows->bin_begin = std::max(bin_begin, 0);
-  rows->bin_end = std::min(bin_end, static_cast<int>(in.cols()));
+  rows->bin_end = std::min(bin_end, static_cast<int>(power_bytes.cols()));
   const int width = std::max(rows->bin_end - rows->bin_begin, 0);
   rows->padded = width + 2 * hb;
   NeededRows(scan_rows, hr, parity, row_begin, row_end, &rows->first, &rows->count);
   // Room for any block of as many rows, so that AdvanceRows need not grow it.
   rows->capacity = std::max({rows->count, (row_end - row_begin + 2 * hr + 1) / 2, 1});
   rows->data.resize(static_cast<size_t>(rows->capacity) * static_cast<size_t>(rows->padded));
-  for (int k = 0; k < rows->count; ++k) StoreRow(in, rows->first + 2 * k, hb, rows);
+  for (int k = 0; k < rows->count; ++k) StoreRow(power_bytes, rows->first + 2 * k, hb, rows);
 }
 
-void GpChirpInterpolator::AdvanceRows(const MatrixXfRow& in, int parity, float mean, int bin_begin,
-                                      int bin_end, int row_begin, int row_end,
+void GpChirpInterpolator::AdvanceRows(const MatrixXu8Row& power_bytes, int parity, float mean,
+                                      int bin_begin, int bin_end, int row_begin, int row_end,
                                       GpChirpRows* rows) const {
-  const int scan_rows = static_cast<int>(in.rows());
+  const int scan_rows = static_cast<int>(power_bytes.rows());
   const int hr = config_.half_rows;
   const int hb = config_.half_bins;
   int first = 0, count = 0;
@@ -125,10 +128,10 @@ void GpChirpInterpolator::AdvanceRows(const MatrixXfRow& in, int parity, float m
   const bool same = rows->parity == parity && rows->scan_rows == scan_rows &&
                     std::memcmp(&rows->mean, &mean, sizeof mean) == 0 &&
                     rows->bin_begin == std::max(bin_begin, 0) &&
-                    rows->bin_end == std::min(bin_end, static_cast<int>(in.cols())) &&
+                    rows->bin_end == std::min(bin_end, static_cast<int>(power_bytes.cols())) &&
                     count <= rows->capacity;
   if (!same) {
-    LoadRows(in, parity, mean, bin_begin, bin_end, row_begin, row_end, rows);
+    LoadRows(power_bytes, parity, mean, bin_begin, bin_end, row_begin, row_end, rows);
     return;
   }
   const int old_first = rows->first;
@@ -137,7 +140,7 @@ void GpChirpInterpolator::AdvanceRows(const MatrixXfRow& in, int parity, float m
   rows->count = count;
   for (int k = 0; k < count; ++k) {
     const int r = first + 2 * k;
-    if (r < old_first || r >= old_end) StoreRow(in, r, hb, rows);
+    if (r < old_first || r >= old_end) StoreRow(power_bytes, r, hb, rows);
   }
 }
 
@@ -190,10 +193,10 @@ RowMoments GpChirpInterpolator::InterpolateRowMoments(const GpChirpRows& rows, i
       });
 }
 
-void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float mean, int bin_begin,
-                                      int bin_end, MatrixXfRow* out) const {
-  const int rows = static_cast<int>(in.rows());
-  const int cols = static_cast<int>(in.cols());
+void GpChirpInterpolator::Interpolate(const MatrixXu8Row& power_bytes, int parity, float mean,
+                                      int bin_begin, int bin_end, MatrixXfRow* out) const {
+  const int rows = static_cast<int>(power_bytes.rows());
+  const int cols = static_cast<int>(power_bytes.cols());
   bin_begin = std::max(bin_begin, 0);
   bin_end = std::min(bin_end, cols);
   out->resize(rows, cols);  // no reallocation when the size is unchanged
@@ -202,7 +205,7 @@ void GpChirpInterpolator::Interpolate(const MatrixXfRow& in, int parity, float m
     return;
   }
   thread_local GpChirpRows chirp;  // reused between scans: first touches are costly
-  LoadRows(in, parity, mean, bin_begin, bin_end, 0, rows, &chirp);
+  LoadRows(power_bytes, parity, mean, bin_begin, bin_end, 0, rows, &chirp);
   for (int i = 0; i < rows; ++i) {
     float* row_out = out->row(i).data();
     std::fill(row_out, row_out + bin_begin, 0.0f);

@@ -66,25 +66,26 @@ class GpChirpInterpolator {
   const GpStencil& smooth_stencil() const { return smooth_; }  // at rows of the chirp
   const GpStencil& interp_stencil() const { return interp_; }  // at rows between them
 
-  // Interpolates the chirp whose rows are those of `in` with row % 2 == parity onto all rows of
-  // `out` (resized to in's size), over bins [bin_begin, bin_end). `mean` is subtracted from every
-  // input sample first. Samples outside the rows of the scan or outside [bin_begin, bin_end) count
-  // as zero (after the mean subtraction); bins outside the window are set to 0 in `out`.
-  void Interpolate(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
-                   MatrixXfRow* out) const;
+  // Interpolates the chirp whose rows are those of the raw scan's power_bytes with row % 2 ==
+  // parity onto all rows of `out` (resized to its size), over bins [bin_begin, bin_end). Each
+  // input sample is the power PowerOfByte(byte) minus `mean` (the same float bits as subtracting
+  // from the float powers). Samples outside the rows of the scan or outside [bin_begin, bin_end)
+  // count as zero (after the mean subtraction); bins outside the window are set to 0 in `out`.
+  void Interpolate(const MatrixXu8Row& power_bytes, int parity, float mean, int bin_begin,
+                   int bin_end, MatrixXfRow* out) const;
 
   // Row-by-row form of Interpolate (same values, bit for bit), so that a caller can process each
   // row while it is in cache and split the rows over threads. LoadRows keeps the chirp rows that
-  // output rows [row_begin, row_end) need (bin_begin < bin_end, clamped to in's columns);
+  // output rows [row_begin, row_end) need (bin_begin < bin_end, clamped to the scan's columns);
   // InterpolateRow then writes row i (in [row_begin, row_end)) over the window to
   // out[0, bin_end - bin_begin).
-  void LoadRows(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
+  void LoadRows(const MatrixXu8Row& power_bytes, int parity, float mean, int bin_begin, int bin_end,
                 int row_begin, int row_end, GpChirpRows* rows) const;
-  // LoadRows for the next block of rows of the same image (same in, parity, mean, bins as the
-  // LoadRows or AdvanceRows that last filled `rows`): loads only the chirp rows the previous block
-  // did not hold. Falls back to LoadRows when parity, mean, bins or sizes differ.
-  void AdvanceRows(const MatrixXfRow& in, int parity, float mean, int bin_begin, int bin_end,
-                   int row_begin, int row_end, GpChirpRows* rows) const;
+  // LoadRows for the next block of rows of the same scan (same power_bytes, parity, mean, bins as
+  // the LoadRows or AdvanceRows that last filled `rows`): loads only the chirp rows the previous
+  // block did not hold. Falls back to LoadRows when parity, mean, bins or sizes differ.
+  void AdvanceRows(const MatrixXu8Row& power_bytes, int parity, float mean, int bin_begin,
+                   int bin_end, int row_begin, int row_end, GpChirpRows* rows) const;
   void InterpolateRow(const GpChirpRows& rows, int i, float* out) const;
   // InterpolateRow, also returning ComputeRowMoments of the row written (the same bits), summed
   // as it is produced. The window must hold at least one bin.

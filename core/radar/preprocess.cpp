@@ -123,7 +123,7 @@ void CheckConfig(const PreprocessConfig& config) {
   }
 }
 
-// Sizes, resolution and azimuths; the powers are checked with the first pass over them.
+// Sizes, resolution and azimuths (the powers are bytes: always finite).
 void CheckScanShape(const RadarScan& scan) {
   const int rows = scan.num_azimuths();
   const int cols = scan.num_bins();
@@ -141,20 +141,6 @@ void CheckScanShape(const RadarScan& scan) {
       throw DataError(scan.source, 0, "non-finite azimuth in row " + std::to_string(i));
     }
   }
-}
-
-[[noreturn]] void ThrowFirstNonFinitePower(const RadarScan& scan) {
-  for (int i = 0; i < scan.num_azimuths(); ++i) {
-    const float* p = scan.power.row(i).data();
-    for (int c = 0; c < scan.num_bins(); ++c) {
-      if (!std::isfinite(p[c])) {
-        throw DataError(
-            scan.source, 0,
-            "non-finite power in row " + std::to_string(i) + ", bin " + std::to_string(c));
-      }
-    }
-  }
-  throw DataError(scan.source, 0, "non-finite power");  // not reached
 }
 
 // Parity (0 or 1) of the up-chirp rows; throws unless byte 10 alternates strictly 255 / 0.
@@ -233,27 +219,18 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
     end = static_cast<int>(std::clamp(b1, 0.0, static_cast<double>(cols)));
   }
 
-  // First pass: every power finite, and (Doppler) each row's sum over the window for the chirp
-  // means. Summing per row and then over rows in order gives the same double whatever the
-  // thread count (and, for powers read from a PNG, the same as one serial sum: SumRow). The
-  // window's sum is finite exactly when its powers are (a double cannot overflow summing fewer
-  // than 2^970 floats), so only the bins outside it need AllFinite.
+  // First pass (Doppler): each row's sum over the window for the chirp means. Summing per row and
+  // then over rows in order gives the same double whatever the thread count, and the same as one
+  // serial sum: every sum of fewer than 2^22 powers of bytes is exact (SumPowerBytes).
   std::vector<double> row_sum(static_cast<size_t>(rows), 0.0);
-  std::vector<char> row_ok(static_cast<size_t>(rows), 1);
-  ForRowBlocks(rows, threads, [&](int r0, int r1) {
-    for (int i = r0; i < r1; ++i) {
-      const float* p = scan.power.row(i).data();
-      if (doppler && end > begin) {
-        const double sum = SumRow(p + begin, end - begin);
-        row_sum[static_cast<size_t>(i)] = sum;
-        row_ok[static_cast<size_t>(i)] =
-            std::isfinite(sum) && AllFinite(p, begin) && AllFinite(p + end, cols - end);
-      } else {
-        row_ok[static_cast<size_t>(i)] = AllFinite(p, cols);
+  if (doppler && end > begin) {
+    ForRowBlocks(rows, threads, [&](int r0, int r1) {
+      for (int i = r0; i < r1; ++i) {
+        row_sum[static_cast<size_t>(i)] =
+            SumPowerBytes(scan.power_bytes.row(i).data() + begin, end - begin);
       }
-    }
-  });
-  if (std::find(row_ok.begin(), row_ok.end(), 0) != row_ok.end()) ThrowFirstNonFinitePower(scan);
+    });
+  }
 
   PreprocessedScan& out = *out_ptr;
   // The border of a recycled Doppler scan is still zero when neither the shape nor the window
@@ -288,7 +265,9 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
       clamped.resize(padded.size());
       ranges.resize(static_cast<size_t>(2 * (cols / 32 + 1)));
       for (int i = r0; i < r1; ++i) {
-        const float* x = scan.power.row(i).data();
+        // The row's powers into the padded buffer (PowerOfByte(b) - 0.0f is PowerOfByte(b)).
+        float* x = padded.data() + h;
+        SubtractPowerBytes(scan.power_bytes.row(i).data(), cols, 0.0f, x);
         float* y = out.image.row(i).data();
         const RowMoments m = ComputeRowMoments(x, cols);
         const auto threshold = static_cast<float>(m.mean + config.std_factor * std::sqrt(m.var));
@@ -297,9 +276,8 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
           NormalizeRowMax(y, 0, cols);
           continue;
         }
-        // The row padded by reflection, then threshold, clamp and blur in one pass (a copy costs
-        // less than a clamping pass, and the blocks that clamp to all zeros are skipped).
-        std::copy(x, x + cols, padded.data() + h);
+        // The row padded by reflection, then threshold, clamp and blur in one pass (the blocks
+        // that clamp to all zeros are skipped).
         for (int k = 0; k < h; ++k) {
           padded[static_cast<size_t>(k)] = x[Reflect(k - h, cols)];
           padded[static_cast<size_t>(cols + h + k)] = x[Reflect(cols + k, cols)];
@@ -361,9 +339,9 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
       for (int which = 0; which < 2; ++which) {
         const int parity = which == 0 ? up_parity : 1 - up_parity;
         if (c0 == r0) {  // rows left from another block or scan are not this block's
-          gp.LoadRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+          gp.LoadRows(scan.power_bytes, parity, mean[which], begin, end, c0, c1, &chirp[which]);
         } else {
-          gp.AdvanceRows(scan.power, parity, mean[which], begin, end, c0, c1, &chirp[which]);
+          gp.AdvanceRows(scan.power_bytes, parity, mean[which], begin, end, c0, c1, &chirp[which]);
         }
       }
       for (int i = c0; i < c1; ++i) {

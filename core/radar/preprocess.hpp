@@ -77,8 +77,8 @@ struct PreprocessedScan {
 };
 
 // Throws DataError (naming scan.source and the row) on an empty scan, a size mismatch, a non-finite
-// power, or chirp bytes that do not alternate when chirp_mode is kDoppler (or kAuto on a chirp
-// scan); ConfigError on an invalid config.
+// azimuth, a Doppler range window with too few bins, or chirp bytes that do not alternate when
+// chirp_mode is kDoppler (or kAuto on a chirp scan); ConfigError on an invalid config.
 PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& config = {});
 // Same, reusing out's image buffers when their sizes match: allocating and first touching three
 // 11 MB images costs more than the processing itself, so a pipeline should recycle its scans.

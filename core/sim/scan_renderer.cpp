@@ -271,7 +271,7 @@ RadarScan RenderScan(const Trajectory& trajectory, const World& world,
     for (auto& w : kernel[f]) w = static_cast<float>(w / sum);
   }
 
-  scan.power.resize(N, B);
+  scan.power_bytes.resize(N, B);
   const double grid_yaw = std::atan2(mid.C_enu_radar(1, 0), mid.C_enu_radar(0, 0));
   const bool deck_only = world.config().preset == ScenePreset::kSkyway && world.road() != nullptr;
   std::vector<double> P(B);
@@ -358,7 +358,7 @@ RadarScan RenderScan(const Trajectory& trajectory, const World& world,
       double byte = 0.0;
       if (p > 0.0) byte = radar.byte_at_noise + radar.counts_per_db * 10.0 * std::log10(p);
       byte = std::clamp(std::round(byte), 0.0, 255.0);
-      scan.power(i, b) = static_cast<float>(byte / 255.0);
+      scan.power_bytes(i, b) = static_cast<std::uint8_t>(byte);
     }
   }
   return scan;

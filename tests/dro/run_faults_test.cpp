@@ -133,22 +133,22 @@ TEST_F(RunFaultsTest, StreamDecodesIntoAReusedScan) {
   core::RadarScan spare;
   for (size_t expected : {0u, 1u, 3u, 4u}) {
     const std::optional<solvers::StreamedScan> a = fresh.Next();
-    const float* before = spare.power.data();
+    const std::uint8_t* before = spare.power_bytes.data();
     std::optional<solvers::StreamedScan> b = reusing.Next(&spare);
     ASSERT_TRUE(a && b);
     EXPECT_EQ(a->index, expected);
     EXPECT_EQ(b->index, expected);
     EXPECT_EQ(b->skipped_before, a->skipped_before);
     if (before != nullptr) {
-      EXPECT_EQ(b->scan.power.data(), before) << "scan " << expected;
+      EXPECT_EQ(b->scan.power_bytes.data(), before) << "scan " << expected;
     }
-    EXPECT_EQ(spare.power.size(), 0) << "the reused scan is left empty";
+    EXPECT_EQ(spare.power_bytes.size(), 0) << "the reused scan is left empty";
     EXPECT_EQ(b->scan.stamp_us, a->scan.stamp_us);
     EXPECT_EQ(b->scan.azimuth_times_us, a->scan.azimuth_times_us);
     EXPECT_EQ(b->scan.encoders, a->scan.encoders);
     EXPECT_EQ(b->scan.byte10, a->scan.byte10);
     EXPECT_EQ(b->scan.source, a->scan.source);
-    EXPECT_TRUE(b->scan.power == a->scan.power);
+    EXPECT_TRUE(b->scan.power_bytes == a->scan.power_bytes);
     std::swap(spare, b->scan);  // processed: back to the stream
   }
   EXPECT_FALSE(reusing.Next(&spare));

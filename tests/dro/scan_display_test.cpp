@@ -43,7 +43,7 @@ core::RadarScan SyntheticScan() {
   s.stamp_us = kT0;
   s.resolution_m = kRes;
   s.byte10_meaning = core::RadarByte10::kChirp;
-  s.power = core::MatrixXfRow::Zero(kRows, kBins);
+  s.power_bytes = core::MatrixXu8Row::Zero(kRows, kBins);
   for (int i = 0; i < kRows; ++i) {
     s.azimuth_times_us.push_back(kT0 + 625 * i);
     s.encoders.push_back(static_cast<std::uint16_t>(i * 14));
@@ -54,7 +54,7 @@ core::RadarScan SyntheticScan() {
     for (int di = -3; di <= 3; ++di) {
       const int i = (row + di + kRows) % kRows;
       const int j = static_cast<int>(std::lround(range_m / kRes));
-      for (int dj = -1; dj <= 1; ++dj) s.power(i, j + dj) = 1.0f;
+      for (int dj = -1; dj <= 1; ++dj) s.power_bytes(i, j + dj) = 255;  // power 1
     }
   };
   target(kRows / 8, 30.0);

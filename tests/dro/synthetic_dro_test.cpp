@@ -41,7 +41,8 @@ core::RadarScan Render(int k, const std::vector<Eigen::Vector2d>& pts, std::mt19
   core::RadarScan s;
   s.resolution_m = kRes;
   s.byte10_meaning = core::RadarByte10::kValid;
-  s.power = core::MatrixXfRow::Zero(kRows, kBins);
+  s.power_bytes = core::MatrixXu8Row::Zero(kRows, kBins);
+  std::vector<float> row(kBins);  // one row's powers, quantised to bytes once complete
   std::uniform_real_distribution<float> noise(0.0f, 0.08f);
   const core::Time_us t_first = kT0 + k * kRows * kAzimuthUs;
   s.stamp_us = t_first;
@@ -56,7 +57,7 @@ core::RadarScan Render(int k, const std::vector<Eigen::Vector2d>& pts, std::mt19
     s.azimuths_rad.push_back(a);
     s.byte10.push_back(255);
     const core::Pose2 T_s_w = PoseAt(core::UsToS(t - kT0)).Inverse();
-    for (int j = 0; j < kBins; ++j) s.power(i, j) = noise(*rng);
+    for (int j = 0; j < kBins; ++j) row[j] = noise(*rng);
     for (const auto& p : pts) {
       const Eigen::Vector2d q = T_s_w * p;
       const double r = q.norm();
@@ -66,8 +67,11 @@ core::RadarScan Render(int k, const std::vector<Eigen::Vector2d>& pts, std::mt19
       const double b = r / kRes;
       for (int j = std::max(0, int(b) - 4); j <= std::min(kBins - 1, int(b) + 4); ++j) {
         const double g = gain * std::exp(-0.5 * std::pow((j - b) / 1.5, 2));
-        s.power(i, j) = std::min(1.0f, s.power(i, j) + static_cast<float>(0.8 * g));
+        row[j] = std::min(1.0f, row[j] + static_cast<float>(0.8 * g));
       }
+    }
+    for (int j = 0; j < kBins; ++j) {
+      s.power_bytes(i, j) = static_cast<std::uint8_t>(std::lround(row[j] * 255.0f));
     }
   }
   return s;

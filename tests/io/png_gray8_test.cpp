@@ -213,13 +213,13 @@ TEST(PngGray8, WriteRadarPngOutput) {
   for (const auto& [rows, bins] :
        std::vector<std::pair<int, int>>{{400, 6848}, {400, 3768}, {7, 1}}) {
     RadarScan s;
-    s.power.resize(rows, bins);
+    s.power_bytes.resize(rows, bins);
     for (int i = 0; i < rows; ++i) {
       s.azimuth_times_us.push_back(1733239501859565 + 625 * i);
       s.encoders.push_back(static_cast<std::uint16_t>(14 * i));
       s.byte10.push_back(i % 2 ? 255 : 0);
       for (int j = 0; j < bins; ++j) {
-        s.power(i, j) = rng() % 50 == 0 ? 0.8f : static_cast<float>(rng() % 20) / 255.0f;
+        s.power_bytes(i, j) = static_cast<std::uint8_t>(rng() % 50 == 0 ? 204 : rng() % 20);
       }
     }
     const auto path = tmp.path() / "1733239501859565.png";
@@ -402,7 +402,7 @@ void ExpectSameScanAsLibpngPath(const Bytes& png, const std::string& name) {
     ASSERT_EQ(s.encoders[static_cast<size_t>(i)], row[8] | (row[9] << 8));
     ASSERT_EQ(s.byte10[static_cast<size_t>(i)], row[10]);
     for (int j = 0; j < s.num_bins(); ++j) {
-      ASSERT_EQ(s.power(i, j), static_cast<float>(row[kRadarMetaColumns + j]) / 255.0f);
+      ASSERT_EQ(s.power_bytes(i, j), row[kRadarMetaColumns + j]);
     }
   }
 }
@@ -426,12 +426,12 @@ Bytes SmallRadarPng() {
   testing::TempDir tmp;
   std::mt19937 rng(6);
   RadarScan s;
-  s.power.resize(30, 150);
+  s.power_bytes.resize(30, 150);
   for (int i = 0; i < 30; ++i) {
     s.azimuth_times_us.push_back(1733239501859565 + 625 * i);
     s.encoders.push_back(static_cast<std::uint16_t>(14 * i));
     s.byte10.push_back(i % 2 ? 255 : 0);
-    for (int j = 0; j < 150; ++j) s.power(i, j) = static_cast<float>(rng() % 40) / 255.0f;
+    for (int j = 0; j < 150; ++j) s.power_bytes(i, j) = static_cast<std::uint8_t>(rng() % 40);
   }
   const auto path = tmp.path() / "scan.png";
   WriteRadarPng(path.string(), s);
@@ -523,7 +523,7 @@ TEST(PngGray8Radar, MutatedFilesNeverCrash) {
     try {
       const RadarScan s = DecodeRadarPng("bad_scan.png", b);
       // Only possible when nothing that matters changed.
-      ASSERT_EQ(s.power, expected.power);
+      ASSERT_TRUE(s.power_bytes == expected.power_bytes);
     } catch (const DataError& e) {
       ASSERT_NE(std::string(e.what()).find("bad_scan.png"), std::string::npos) << e.what();
       ++errors;

@@ -30,18 +30,18 @@ void WriteBytes(const std::filesystem::path& p, const std::vector<unsigned char>
       .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-// A Boreas-RT-like scan: alternating chirps, 8-bit-quantised power, jittered azimuth times.
+// A Boreas-RT-like scan: alternating chirps, random power bytes, jittered azimuth times.
 RadarScan MakeScan(int rows, int bins, Time_us t0, std::uint32_t seed) {
   std::mt19937 rng(seed);
   RadarScan s;
-  s.power.resize(rows, bins);
+  s.power_bytes.resize(rows, bins);
   Time_us t = t0;
   for (int i = 0; i < rows; ++i) {
     s.azimuth_times_us.push_back(t);
     t += 600 + static_cast<Time_us>(rng() % 100);
     s.encoders.push_back(static_cast<std::uint16_t>(7 + 14 * i));
     s.byte10.push_back(i % 2 ? 255 : 0);
-    for (int j = 0; j < bins; ++j) s.power(i, j) = static_cast<float>(rng() % 256) / 255.0f;
+    for (int j = 0; j < bins; ++j) s.power_bytes(i, j) = static_cast<std::uint8_t>(rng() % 256);
   }
   s.stamp_us = t0;
   return s;
@@ -57,7 +57,7 @@ TEST(RadarPng, RoundTripIsExact) {
   EXPECT_EQ(back.azimuth_times_us, s.azimuth_times_us);
   EXPECT_EQ(back.encoders, s.encoders);
   EXPECT_EQ(back.byte10, s.byte10);
-  EXPECT_TRUE(back.power == s.power);  // exact: every value is k / 255
+  EXPECT_TRUE(back.power_bytes == s.power_bytes);
   EXPECT_EQ(back.byte10_meaning, RadarByte10::kChirp);
   ASSERT_EQ(back.azimuths_rad.size(), 400u);
   EXPECT_DOUBLE_EQ(back.azimuths_rad[1], 21 * 2 * M_PI / 5600);
@@ -71,19 +71,24 @@ TEST(RadarPng, RoundTripIsExact) {
   EXPECT_EQ(files, 1);
 }
 
-TEST(RadarPng, WriterQuantisesAndClamps) {
+TEST(RadarPng, WriterStoresEveryByteAsItIs) {
   TempDir tmp;
-  RadarScan s = MakeScan(2, 4, 1733239501859565, 2);
-  s.power << -0.5f, 0.5f, 1.7f, 0.1f, 1.0f / 255.0f, 0.0f, 254.6f / 255.0f, 1.0f;
+  RadarScan s = MakeScan(2, 256, 1733239501859565, 2);
+  for (int j = 0; j < 256; ++j) {
+    s.power_bytes(0, j) = static_cast<std::uint8_t>(j);
+    s.power_bytes(1, j) = static_cast<std::uint8_t>(255 - j);
+  }
   const std::string path = (tmp.path() / "x.png").string();
   WriteRadarPng(path, s);
-  const RadarScan back = ReadRadarPng(path);
-  EXPECT_EQ(back.power(0, 0), 0.0f);
-  EXPECT_EQ(back.power(0, 1), 128.0f / 255.0f);  // round(127.5) = 128
-  EXPECT_EQ(back.power(0, 2), 1.0f);
-  EXPECT_EQ(back.power(0, 3), 26.0f / 255.0f);  // round(25.5) = 26
-  EXPECT_EQ(back.power(1, 0), 1.0f / 255.0f);
-  EXPECT_EQ(back.power(1, 2), 1.0f);  // round(254.6) = 255
+  // Read back by OpenCV, not by our reader: the range bins follow the 11 metadata bytes.
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(img.type(), CV_8UC1);
+  ASSERT_EQ(img.rows, 2);
+  ASSERT_EQ(img.cols, kRadarMetaColumns + 256);
+  for (int j = 0; j < 256; ++j) {
+    EXPECT_EQ(img.at<std::uint8_t>(0, kRadarMetaColumns + j), j);
+    EXPECT_EQ(img.at<std::uint8_t>(1, kRadarMetaColumns + j), 255 - j);
+  }
 }
 
 TEST(RadarPng, LayoutIsLittleEndianOxford) {
@@ -111,8 +116,10 @@ TEST(RadarPng, LayoutIsLittleEndianOxford) {
   EXPECT_EQ(s.byte10[1], 7);
   EXPECT_EQ(s.byte10_meaning, RadarByte10::kValid);  // 7 is neither 0 nor 255
   EXPECT_EQ(s.num_bins(), 2);
-  EXPECT_FLOAT_EQ(s.power(0, 0), 0.2f);
-  EXPECT_EQ(s.power(1, 1), 1.0f);
+  EXPECT_EQ(s.power_bytes(0, 0), 51);
+  EXPECT_EQ(PowerOfByte(s.power_bytes(0, 0)), 0.2f);
+  EXPECT_EQ(s.power_bytes(1, 1), 255);
+  EXPECT_EQ(PowerOfByte(s.power_bytes(1, 1)), 1.0f);
   EXPECT_EQ(s.stamp_us, t0);  // non-numeric name: row-0 time
 }
 
@@ -206,7 +213,7 @@ TEST(RadarPngReal, BoreasRtFrame) {
   EXPECT_TRUE(s.has_doppler());
   EXPECT_EQ(s.resolution_m, 0.04381);
   EXPECT_EQ(s.range_offset_m, -0.31);
-  EXPECT_GT(s.power.maxCoeff(), 0.5f);  // real returns, not an empty image
+  EXPECT_GT(s.power_bytes.maxCoeff(), 127);  // real returns, not an empty image
 }
 
 TEST(RadarPngReal, BoreasRtFrameRewritesIdentically) {

@@ -21,10 +21,10 @@ using threedro::testing::ExpectDataError;
 constexpr Time_us kT0 = 1733239501859565;
 constexpr Time_us kScanPeriod = 250000;
 
-RadarScan TinyScan(Time_us t0, int rows, float marker) {
+RadarScan TinyScan(Time_us t0, int rows, std::uint8_t marker) {
   RadarScan s;
-  s.power = MatrixXfRow::Zero(rows, 16);
-  s.power(0, 0) = marker;
+  s.power_bytes = MatrixXu8Row::Zero(rows, 16);
+  s.power_bytes(0, 0) = marker;
   for (int i = 0; i < rows; ++i) {
     s.azimuth_times_us.push_back(t0 + i * 625);
     s.encoders.push_back(static_cast<std::uint16_t>(7 + 14 * i));
@@ -51,7 +51,7 @@ struct TinySequence {
     for (int k : order) {
       const Time_us t = kT0 + k * kScanPeriod;
       WriteRadarPng((dir / "radar" / (std::to_string(t) + ".png")).string(),
-                    TinyScan(t, 8, static_cast<float>(k + 1) / 255.0f));
+                    TinyScan(t, 8, static_cast<std::uint8_t>(k + 1)));
     }
     std::vector<ImuSample> imu;
     for (Time_us t = kT0 - 20000; t < kT0 + 5 * kScanPeriod; t += 5000) {
@@ -104,7 +104,7 @@ TEST(Sequence, LoadScanDecodesTheRightFileOnDemand) {
     const RadarScan s = seq.LoadScan(i);
     EXPECT_EQ(s.stamp_us, seq.scan_stamp_us(i));
     EXPECT_EQ(s.azimuth_times_us.front(), seq.scan_stamp_us(i));
-    EXPECT_EQ(s.power(0, 0), static_cast<float>(i + 1) / 255.0f);  // marker of file i
+    EXPECT_EQ(s.power_bytes(0, 0), static_cast<int>(i + 1));  // marker of file i
     EXPECT_EQ(s.byte10_meaning, RadarByte10::kChirp);
   }
   ExpectDataError([&] { seq.LoadScan(4); }, {seq.scan_path(4), "not found"});
@@ -263,7 +263,7 @@ TEST(SequenceBadInput, MissingFolders) {
 
 TEST(SequenceBadInput, NonNumericScanName) {
   TinySequence ts;
-  WriteRadarPng((ts.dir / "radar" / "scan_0001.png").string(), TinyScan(kT0, 4, 0.0f));
+  WriteRadarPng((ts.dir / "radar" / "scan_0001.png").string(), TinyScan(kT0, 4, 0));
   ExpectDataError([&] { Sequence::Open(ts.dir.string()); },
                   {"scan_0001.png", "<timestamp_us>.png"});
 }
@@ -272,7 +272,7 @@ TEST(SequenceBadInput, DuplicateScanTime) {
   TinySequence ts;
   // Same number with a leading zero: same time, different file.
   WriteRadarPng((ts.dir / "radar" / ("0" + std::to_string(kT0) + ".png")).string(),
-                TinyScan(kT0, 4, 0.0f));
+                TinyScan(kT0, 4, 0));
   ExpectDataError([&] { Sequence::Open(ts.dir.string()); }, {"same scan time"});
 }
 

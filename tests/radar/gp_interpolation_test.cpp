@@ -50,11 +50,11 @@ TEST(GpStencil, DefaultShapesAndSymmetry) {
 // (zero-padded outside the scan and the window) must equal the filter's output.
 TEST(GpChirpInterpolator, MatchesDenseGpPosteriorMean) {
   const int rows = 12, cols = 40, begin = 5, end = 33;
-  MatrixXfRow in(rows, cols);
+  MatrixXu8Row in(rows, cols);
   std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::uniform_int_distribution<int> u(0, 255);
   for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) in(r, c) = u(rng);
+    for (int c = 0; c < cols; ++c) in(r, c) = static_cast<std::uint8_t>(u(rng));
   const float mean = 0.4f;
   const GpConfig cfg;
   const GpChirpInterpolator gp(cfg);
@@ -79,7 +79,7 @@ TEST(GpChirpInterpolator, MatchesDenseGpPosteriorMean) {
             const int cc = c + db;
             const bool inside = rr >= 0 && rr < rows && cc >= begin && cc < end;
             x.emplace_back(dr, db);
-            y.push_back(inside ? in(rr, cc) - mean : 0.0);
+            y.push_back(inside ? PowerOfByte(in(rr, cc)) - mean : 0.0);
           }
         }
         const int n = static_cast<int>(x.size());
@@ -103,24 +103,29 @@ TEST(GpChirpInterpolator, MatchesDenseGpPosteriorMean) {
 }
 
 // A field smooth on the scale of the length scales is reproduced, after the row normalisation
-// preprocessing applies, at azimuths the chirp did not measure.
+// preprocessing applies, at azimuths the chirp did not measure. The rows of the other chirp hold
+// the extreme byte 255, which would show if they were read.
 TEST(GpChirpInterpolator, ReproducesSmoothFieldAtHeldOutRows) {
   const int rows = 60, cols = 200;
-  MatrixXfRow in(rows, cols);
+  MatrixXu8Row in(rows, cols);
   auto f = [](int r, int c) {
-    return 1.0 + 0.5 * std::sin(2.0 * M_PI * r / 30.0) * std::cos(2.0 * M_PI * c / 80.0);
+    return 0.5 + 0.25 * std::sin(2.0 * M_PI * r / 30.0) * std::cos(2.0 * M_PI * c / 80.0);
   };
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) in(r, c) = static_cast<float>(r % 2 == 0 ? f(r, c) : -99.0);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      in(r, c) = r % 2 == 0 ? static_cast<std::uint8_t>(std::lround(255.0 * f(r, c))) : 255;
+    }
+  }
   const GpChirpInterpolator gp;
   MatrixXfRow out;
-  gp.Interpolate(in, /*parity=*/0, /*mean=*/1.0f, 0, cols, &out);
+  gp.Interpolate(in, /*parity=*/0, /*mean=*/0.5f, 0, cols, &out);
   double sum_interp = 0.0;
   for (float w : gp.interp_stencil().weights) sum_interp += w;
   for (int r = 3; r < rows - 3; r += 2) {  // held-out (odd) rows, away from the scan ends
     for (int c = 10; c < cols - 10; ++c) {
-      // Posterior mean of the zero-mean field, in units of the stencil's total weight.
-      EXPECT_NEAR(out(r, c) / sum_interp, f(r, c) - 1.0, 0.02) << r << " " << c;
+      // Posterior mean of the zero-mean field, in units of the stencil's total weight, to 4 % of
+      // the field's amplitude 0.25 plus the bytes' rounding (at most 1 / 510).
+      EXPECT_NEAR(out(r, c) / sum_interp, f(r, c) - 0.5, 0.01 + 1.0 / 510.0) << r << " " << c;
     }
   }
 }

@@ -1,14 +1,12 @@
-// The fast preprocessing (row kernels, fused row passes, threads) against the plain loops it
-// replaced, kept here verbatim in behaviour as the reference: for powers read from a PNG (byte /
-// 255, i.e. every real and simulated scan) the outputs must be bit-identical, for any thread
-// count; for arbitrary floats only the chirp mean's summation order differs, so they must agree
-// to float rounding.
+// The fast preprocessing (row kernels, fused row passes, threads, the powers read as bytes) against
+// the plain loops it replaced, kept here verbatim in behaviour as the reference, on the float
+// powers byte / 255 (PowerOfByte) that a scan held before it kept its bytes: the outputs must be
+// bit-identical, for any thread count.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <random>
 
 #include "core/io/radar_png.hpp"
@@ -103,14 +101,21 @@ void Interpolate(const GpChirpInterpolator& gp, int hb, const MatrixXfRow& in, i
   }
 }
 
-// The whole preprocessing as it was before the speed work (one serial sum for each chirp mean).
+// The scan's powers as floats, PowerOfByte of each byte.
+MatrixXfRow Powers(const RadarScan& scan) {
+  return scan.power_bytes.unaryExpr([](std::uint8_t b) { return PowerOfByte(b); });
+}
+
+// The whole preprocessing as it was before the speed work (one serial sum for each chirp mean),
+// on the float powers.
 PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& config) {
   const int rows = scan.num_azimuths();
   const int cols = scan.num_bins();
+  const MatrixXfRow power = Powers(scan);
   PreprocessedScan out;
   const std::vector<float> blur = GaussianKernel(config.blur_taps, config.blur_sigma_bins);
   if (!scan.has_doppler()) {
-    out.image = scan.power;
+    out.image = power;
     for (int i = 0; i < rows; ++i) {
       float* r = out.image.row(i).data();
       ThresholdRow(r, 0, cols, config.std_factor, true);
@@ -133,10 +138,10 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
     double sum = 0.0;
     long count = 0;
     for (int i = parity; i < rows; i += 2) {
-      for (int c = begin; c < end; ++c) sum += scan.power(i, c);
+      for (int c = begin; c < end; ++c) sum += power(i, c);
       count += end - begin;
     }
-    Interpolate(gp, hb, scan.power, parity, static_cast<float>(sum / count), begin, end, img);
+    Interpolate(gp, hb, power, parity, static_cast<float>(sum / count), begin, end, img);
     for (int i = 0; i < rows; ++i) {
       float* r = img->row(i).data();
       if (i < hr || i >= rows - hr) {
@@ -159,15 +164,17 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
 
 }  // namespace reference
 
-// Noise floor plus bright returns, quantised to bytes as a PNG stores them (or not).
-RadarScan NoisyScan(int rows, int cols, bool doppler, bool first_row_up, bool bytes,
-                    unsigned seed) {
+// A power in [0, 1] quantised to the byte a scan stores.
+std::uint8_t Byte(float power) { return static_cast<std::uint8_t>(std::lround(power * 255.0f)); }
+
+// Noise floor plus bright returns, quantised to bytes as a PNG stores them.
+RadarScan NoisyScan(int rows, int cols, bool doppler, bool first_row_up, unsigned seed) {
   RadarScan s;
   s.source = "reference.png";
   s.resolution_m = 0.04381;
   s.range_offset_m = -0.31;
   s.byte10_meaning = doppler ? RadarByte10::kChirp : RadarByte10::kValid;
-  s.power.resize(rows, cols);
+  s.power_bytes.resize(rows, cols);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> noise(0.0f, 0.2f);
   std::uniform_int_distribution<int> bin(0, cols - 1);
@@ -177,16 +184,11 @@ RadarScan NoisyScan(int rows, int cols, bool doppler, bool first_row_up, bool by
     s.azimuths_rad.push_back((7 + 14 * i) * 2.0 * M_PI / 5600.0);
     const bool up = (i % 2 == 0) == first_row_up;
     s.byte10.push_back(doppler ? (up ? 255 : 0) : 255);
-    for (int c = 0; c < cols; ++c) s.power(i, c) = noise(rng);
+    for (int c = 0; c < cols; ++c) s.power_bytes(i, c) = Byte(noise(rng));
     for (int k = 0; k < 12; ++k) {
       const int b = bin(rng);
-      for (int d = std::max(b - 2, 0); d <= std::min(b + 2, cols - 1); ++d) s.power(i, d) = 0.9f;
-    }
-  }
-  if (bytes) {
-    for (int i = 0; i < rows; ++i) {
-      for (int c = 0; c < cols; ++c) {
-        s.power(i, c) = static_cast<float>(std::lround(s.power(i, c) * 255.0f)) / 255.0f;
+      for (int d = std::max(b - 2, 0); d <= std::min(b + 2, cols - 1); ++d) {
+        s.power_bytes(i, d) = Byte(0.9f);
       }
     }
   }
@@ -203,14 +205,10 @@ bool ImagesBitEqual(const PreprocessedScan& a, const PreprocessedScan& b) {
   return BitEqual(a.up, b.up) && BitEqual(a.down, b.down) && BitEqual(a.image, b.image);
 }
 
-float MaxAbsDiff(const MatrixXfRow& a, const MatrixXfRow& b) {
-  return a.size() == 0 ? 0.0f : (a - b).cwiseAbs().maxCoeff();
-}
-
-TEST(PreprocessReference, DopplerBitIdenticalForPngPowersAnyThreads) {
+TEST(PreprocessReference, DopplerBitIdenticalAnyThreads) {
   // Odd sizes: rows not a multiple of the row chunk, a window not a multiple of the lanes.
   for (bool first_up : {false, true}) {
-    const RadarScan s = NoisyScan(83, 1811, true, first_up, true, first_up ? 5 : 6);
+    const RadarScan s = NoisyScan(83, 1811, true, first_up, first_up ? 5 : 6);
     PreprocessConfig config;
     config.max_range_m = 70.0;
     const PreprocessedScan want = reference::Preprocess(s, config);
@@ -239,8 +237,8 @@ TEST(PreprocessReference, DopplerBitIdenticalForPngPowersAnyThreads) {
 TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
   // The border is skipped only while shape and window stay: a wider window's border must be
   // zeroed again, a different shape reallocates.
-  const RadarScan s = NoisyScan(83, 1811, true, false, true, 9);
-  const RadarScan small = NoisyScan(40, 900, true, true, true, 10);
+  const RadarScan s = NoisyScan(83, 1811, true, false, 9);
+  const RadarScan small = NoisyScan(40, 900, true, true, 10);
   PreprocessedScan got;
   for (double max_range_m : {70.0, 40.0, 70.0, 20.0}) {
     for (const RadarScan* scan : {&s, &small, &s}) {
@@ -267,9 +265,10 @@ TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
   Preprocess(s, last, &other);
   const PreprocessedScan want_last = reference::Preprocess(s, last);
   EXPECT_TRUE(ImagesBitEqual(other, want_last));
-  // A rejected scan between two good ones leaves the next one right.
+  // A scan rejected after the outputs' metadata were written (its chirp bytes do not alternate)
+  // between two good ones leaves the next one right.
   RadarScan bad = s;
-  bad.power(3, 5) = std::numeric_limits<float>::quiet_NaN();
+  bad.byte10[5] = bad.byte10[4];
   PreprocessConfig config;
   config.max_range_m = 70.0;
   EXPECT_THROW(Preprocess(bad, config, &got), DataError);
@@ -278,44 +277,33 @@ TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
   EXPECT_TRUE(ImagesBitEqual(got, want));
 }
 
-TEST(PreprocessReference, SingleChirpBitIdenticalForAnyPowersAndThreads) {
-  // Single-chirp rows do not use a chirp mean, so even arbitrary floats match exactly.
-  for (bool bytes : {true, false}) {
-    const RadarScan s = NoisyScan(37, 1003, false, false, bytes, 7);
-    PreprocessConfig config;
-    const PreprocessedScan want = reference::Preprocess(s, config);
-    for (int threads : {1, 2}) {
-      config.threads = threads;
-      EXPECT_TRUE(BitEqual(Preprocess(s, config).image, want.image)) << threads << " threads";
-    }
-    config.blur_taps = 1;  // no blur: threshold and normalise only
-    config.threads = 1;
-    EXPECT_TRUE(BitEqual(Preprocess(s, config).image, reference::Preprocess(s, config).image));
-  }
-}
-
-TEST(PreprocessReference, DopplerArbitraryFloatsAgreeToRounding) {
-  const RadarScan s = NoisyScan(64, 2400, true, false, false, 8);
+TEST(PreprocessReference, SingleChirpBitIdenticalAnyThreads) {
+  const RadarScan s = NoisyScan(37, 1003, false, false, 7);
   PreprocessConfig config;
   const PreprocessedScan want = reference::Preprocess(s, config);
-  const PreprocessedScan got = Preprocess(s, config);
-  EXPECT_LE(MaxAbsDiff(got.up, want.up), 1e-6f);
-  EXPECT_LE(MaxAbsDiff(got.down, want.down), 1e-6f);
-  EXPECT_LE(MaxAbsDiff(got.image, want.image), 1e-6f);
+  for (int threads : {1, 2}) {
+    config.threads = threads;
+    EXPECT_TRUE(BitEqual(Preprocess(s, config).image, want.image)) << threads << " threads";
+  }
+  EXPECT_GT(want.image.maxCoeff(), 0.99f);  // the comparison is not between empty images
+  config.blur_taps = 1;                     // no blur: threshold and normalise only
+  config.threads = 1;
+  EXPECT_TRUE(BitEqual(Preprocess(s, config).image, reference::Preprocess(s, config).image));
 }
 
 TEST(PreprocessReference, GpInterpolateAndRowBlocksBitIdentical) {
-  const RadarScan s = NoisyScan(41, 777, true, false, false, 9);
+  const RadarScan s = NoisyScan(41, 777, true, false, 9);
+  const MatrixXfRow power = reference::Powers(s);
   const GpConfig cfg;
   const GpChirpInterpolator gp(cfg);
   for (int parity = 0; parity < 2; ++parity) {
     MatrixXfRow want, got;
-    reference::Interpolate(gp, cfg.half_bins, s.power, parity, 0.1f, 13, 700, &want);
-    gp.Interpolate(s.power, parity, 0.1f, 13, 700, &got);
+    reference::Interpolate(gp, cfg.half_bins, power, parity, 0.1f, 13, 700, &want);
+    gp.Interpolate(s.power_bytes, parity, 0.1f, 13, 700, &got);
     EXPECT_TRUE(BitEqual(got, want)) << "parity " << parity;
     // Rows loaded for a block [10, 20) only.
     GpChirpRows rows;
-    gp.LoadRows(s.power, parity, 0.1f, 13, 700, 10, 20, &rows);
+    gp.LoadRows(s.power_bytes, parity, 0.1f, 13, 700, 10, 20, &rows);
     std::vector<float> row(687);
     for (int i = 10; i < 20; ++i) {
       gp.InterpolateRow(rows, i, row.data());
@@ -329,13 +317,14 @@ TEST(PreprocessReference, GpInterpolateAndRowBlocksBitIdentical) {
 // walks a thread's rows, give the same rows as the whole-image Interpolate, with and without the
 // fused moments; AdvanceRows on other data (here another mean) reloads.
 TEST(PreprocessReference, GpAdvancedRowBlocksBitIdentical) {
-  const RadarScan s = NoisyScan(41, 777, true, false, false, 11);
+  const RadarScan s = NoisyScan(41, 777, true, false, 11);
+  const MatrixXfRow power = reference::Powers(s);
   const GpConfig cfg;
   const GpChirpInterpolator gp(cfg);
   for (int parity = 0; parity < 2; ++parity) {
     MatrixXfRow want, want_other_mean;
-    reference::Interpolate(gp, cfg.half_bins, s.power, parity, 0.1f, 13, 700, &want);
-    reference::Interpolate(gp, cfg.half_bins, s.power, parity, 0.2f, 13, 700, &want_other_mean);
+    reference::Interpolate(gp, cfg.half_bins, power, parity, 0.1f, 13, 700, &want);
+    reference::Interpolate(gp, cfg.half_bins, power, parity, 0.2f, 13, 700, &want_other_mean);
     for (int block : {1, 3, 7, 16}) {
       GpChirpRows rows;
       std::vector<float> row(687);
@@ -344,9 +333,9 @@ TEST(PreprocessReference, GpAdvancedRowBlocksBitIdentical) {
         const bool other = b0 / block == 2;  // one block with another mean
         const float mean = other ? 0.2f : 0.1f;
         if (b0 == 0) {
-          gp.LoadRows(s.power, parity, mean, 13, 700, b0, b1, &rows);
+          gp.LoadRows(s.power_bytes, parity, mean, 13, 700, b0, b1, &rows);
         } else {
-          gp.AdvanceRows(s.power, parity, mean, 13, 700, b0, b1, &rows);
+          gp.AdvanceRows(s.power_bytes, parity, mean, 13, 700, b0, b1, &rows);
         }
         const MatrixXfRow& ref = other ? want_other_mean : want;
         for (int i = b0; i < b1; ++i) {
@@ -392,7 +381,7 @@ TEST(PreprocessReference, RowBuildingBlocksBitIdentical) {
 TEST(PreprocessReference, BaselineKernelBuildsBitIdentical) {
   threedro::testing::ForEachKernelBuild([] {
     for (bool doppler : {true, false}) {
-      const RadarScan s = NoisyScan(83, 1811, doppler, true, true, 9);
+      const RadarScan s = NoisyScan(83, 1811, doppler, true, 9);
       PreprocessConfig config;
       config.max_range_m = 70.0;
       const PreprocessedScan want = reference::Preprocess(s, config);

@@ -13,13 +13,16 @@
 namespace threedro::core {
 namespace {
 
+// A power in [0, 1] quantised to the byte a scan stores.
+std::uint8_t Byte(float power) { return static_cast<std::uint8_t>(std::lround(power * 255.0f)); }
+
 RadarScan ConstantScan(int rows, int cols, bool doppler, bool first_row_up = false) {
   RadarScan s;
   s.source = "test.png";
   s.resolution_m = 0.04381;
   s.range_offset_m = 0.0;
   s.byte10_meaning = doppler ? RadarByte10::kChirp : RadarByte10::kValid;
-  s.power.setZero(rows, cols);
+  s.power_bytes.setZero(rows, cols);
   for (int i = 0; i < rows; ++i) {
     s.azimuth_times_us.push_back(1000 + 625 * i);
     s.encoders.push_back(static_cast<std::uint16_t>(7 + 14 * i));
@@ -87,7 +90,7 @@ TEST(NormalizeRowMax, ScalesToOneAndKeepsZeroRows) {
 
 TEST(Preprocess, SingleChirpSpikeBecomesNormalisedGaussian) {
   RadarScan s = ConstantScan(4, 200, /*doppler=*/false);
-  s.power(2, 100) = 0.9f;
+  s.power_bytes(2, 100) = Byte(0.9f);
   const PreprocessedScan p = Preprocess(s);
   EXPECT_FALSE(p.has_doppler);
   EXPECT_EQ(p.up.size(), 0);
@@ -119,9 +122,9 @@ void CheckChirpSplit(bool first_row_up) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> noise(0.0f, 0.05f);
   for (int i = 0; i < rows; ++i) {
-    for (int c = 0; c < cols; ++c) s.power(i, c) = noise(rng);
+    for (int c = 0; c < cols; ++c) s.power_bytes(i, c) = Byte(noise(rng));
     const int target = s.is_up_chirp(i) ? 500 : 600;
-    for (int d = -2; d <= 2; ++d) s.power(i, target + d) = 0.9f - 0.1f * std::abs(d);
+    for (int d = -2; d <= 2; ++d) s.power_bytes(i, target + d) = Byte(0.9f - 0.1f * std::abs(d));
   }
   const PreprocessedScan p = Preprocess(s);
   ASSERT_TRUE(p.has_doppler);
@@ -156,7 +159,7 @@ TEST(Preprocess, DopplerWindowAndEdgesAreZero) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   for (int i = 0; i < 20; ++i)
-    for (int c = 0; c < 5000; ++c) s.power(i, c) = u(rng);
+    for (int c = 0; c < 5000; ++c) s.power_bytes(i, c) = Byte(u(rng));
   const PreprocessedScan p = Preprocess(s);
   // 4 m .. 200 m at 0.04381 m, offset -0.31 m.
   EXPECT_EQ(p.bin_begin, static_cast<int>(std::ceil(4.31 / 0.04381)));
@@ -187,28 +190,6 @@ TEST(Preprocess, RejectsBadInput) {
   PreprocessConfig single;
   single.chirp_mode = ChirpMode::kSingleChirp;
   EXPECT_NO_THROW(Preprocess(s, single));
-
-  RadarScan nan = ConstantScan(10, 300, false);
-  nan.power(3, 7) = std::nanf("");
-  EXPECT_THROW(Preprocess(nan), DataError);
-
-  // Doppler scans: the window's powers are checked through their sum, the others directly; the
-  // message names the first bad row and bin either way.
-  for (int bin : {0, 91, 92, 3000, 4565, 4566, 4799}) {
-    for (float bad : {std::nanf(""), INFINITY, -INFINITY}) {
-      RadarScan d = ConstantScan(10, 4800, true);  // window [4, 200] m: bins 92 to 4565
-      d.power(6, bin) = bad;
-      d.power(8, 1) = bad;
-      try {
-        Preprocess(d);
-        FAIL() << "expected DataError for bin " << bin;
-      } catch (const DataError& e) {
-        EXPECT_NE(std::string(e.what()).find("row 6, bin " + std::to_string(bin)),
-                  std::string::npos)
-            << e.what();
-      }
-    }
-  }
 
   RadarScan mismatch = ConstantScan(10, 300, false);
   mismatch.azimuths_rad.pop_back();

@@ -59,7 +59,8 @@ inline core::RadarScan RenderScan(const SyntheticScanSpec& s,
   scan.resolution_m = s.resolution_m;
   scan.range_offset_m = s.range_offset_m;
   scan.byte10_meaning = s.doppler ? core::RadarByte10::kChirp : core::RadarByte10::kValid;
-  scan.power.setZero(s.rows, s.bins);
+  scan.power_bytes.setZero(s.rows, s.bins);
+  std::vector<float> row(static_cast<size_t>(s.bins));  // one row's powers before quantising
   std::mt19937 rng(s.seed);
   std::uniform_real_distribution<float> noise(0.0f, static_cast<float>(s.noise));
   const core::Time_us t0_us = 1733239501859565LL;
@@ -72,7 +73,6 @@ inline core::RadarScan RenderScan(const SyntheticScanSpec& s,
     scan.azimuths_rad.push_back(a);
     const bool up = s.doppler ? ((i % 2 == 0) == s.first_row_up) : true;
     scan.byte10.push_back(up ? 255 : 0);
-    float* row = scan.power.row(i).data();
     for (int b = 0; b < s.bins; ++b) row[b] = noise(rng);
     const Eigen::Vector2d p = s.v_mps * t;
     for (const SyntheticTarget& q : targets) {
@@ -93,7 +93,9 @@ inline core::RadarScan RenderScan(const SyntheticScanSpec& s,
         row[b] = std::min(1.0f, row[b] + static_cast<float>(q.power * g * std::exp(-0.5 * z * z)));
       }
     }
-    for (int b = 0; b < s.bins; ++b) row[b] = std::round(row[b] * 255.0f) / 255.0f;
+    for (int b = 0; b < s.bins; ++b) {
+      scan.power_bytes(i, b) = static_cast<std::uint8_t>(std::round(row[b] * 255.0f));
+    }
   }
   scan.stamp_us = scan.azimuth_times_us.front();
   return scan;

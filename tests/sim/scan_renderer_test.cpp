@@ -58,33 +58,34 @@ Predicted Predict(const Simulation& sim, const RadarScan& scan, const Eigen::Vec
   return out;
 }
 
-// Peak row and the power-weighted bin centroid around the row's peak.
+// Peak row and the power-weighted bin centroid around the row's peak (weighted by the bytes:
+// the power is proportional).
 void FindPeak(const RadarScan& scan, int* row, double* bin) {
-  float best = -1;
+  int best = -1;
   for (int i = 0; i < scan.num_azimuths(); ++i)
     for (int j = 0; j < scan.num_bins(); ++j)
-      if (scan.power(i, j) > best) {
-        best = scan.power(i, j);
+      if (scan.power_bytes(i, j) > best) {
+        best = scan.power_bytes(i, j);
         *row = i;
       }
   *bin = -1;
   int jmax = 0;
-  scan.power.row(*row).maxCoeff(&jmax);
+  scan.power_bytes.row(*row).maxCoeff(&jmax);
   double s = 0, w = 0;
   for (int j = std::max(0, jmax - 4); j <= std::min(scan.num_bins() - 1, jmax + 4); ++j) {
-    s += j * scan.power(*row, j);
-    w += scan.power(*row, j);
+    s += j * static_cast<double>(scan.power_bytes(*row, j));
+    w += scan.power_bytes(*row, j);
   }
   *bin = s / w;
 }
 
 double RowCentroid(const RadarScan& scan, int row) {
   int jmax = 0;
-  scan.power.row(row).maxCoeff(&jmax);
+  scan.power_bytes.row(row).maxCoeff(&jmax);
   double s = 0, w = 0;
   for (int j = std::max(0, jmax - 4); j <= std::min(scan.num_bins() - 1, jmax + 4); ++j) {
-    s += j * scan.power(row, j);
-    w += scan.power(row, j);
+    s += j * static_cast<double>(scan.power_bytes(row, j));
+    w += scan.power_bytes(row, j);
   }
   return s / w;
 }
@@ -187,7 +188,7 @@ double PeakAtHeight(double dz) {
   sc.speckle = false;
   sim.world->AddScatterer(sc);
   const RadarScan scan = RenderScan(sim.trajectory, *sim.world, sim.radar, *sim.beam, t_first);
-  return scan.power.maxCoeff() * 255.0;
+  return scan.power_bytes.maxCoeff();
 }
 
 TEST(ScanRenderer, ObjectsAboveTheBeamFade) {
@@ -209,7 +210,7 @@ double GroundLevel(double tilt_deg) {
   const RadarScan scan =
       RenderScan(sim.trajectory, *sim.world, sim.radar, *sim.beam, sim.scan_times_us[5]);
   const int j0 = static_cast<int>(25 / 0.04381), j1 = static_cast<int>(50 / 0.04381);
-  return scan.power.block(0, j0, 400, j1 - j0).mean() * 255.0;
+  return scan.power_bytes.block(0, j0, 400, j1 - j0).cast<double>().mean();
 }
 
 TEST(ScanRenderer, GroundReturnsWhenTheBeamTiltsIntoTheRoad) {

@@ -161,7 +161,7 @@ TEST(Simulator, EveryPresetRenders) {
     const RadarScan scan = Sequence::Open(dir).LoadScan(1);
     int strong = 0;
     for (int i = 0; i < scan.num_azimuths(); ++i)
-      for (int j = 100; j < scan.num_bins(); ++j) strong += scan.power(i, j) * 255 > 90;
+      for (int j = 100; j < scan.num_bins(); ++j) strong += scan.power_bytes(i, j) > 90;
     EXPECT_GT(strong, 10) << scene;  // skyway and freeway are sparse by design
   }
 }
