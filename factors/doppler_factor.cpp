@@ -52,17 +52,40 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
     row.pixel_begin = static_cast<int>(bins_.size());
     const float* d = scan.down.row(i).data();
     int n = 0;
-    ForEachMarked(
-        d, begin, end, NonZeroMask8, [](float x) { return x != 0.0f; },
-        [&](int b) { row_bins[static_cast<size_t>(n++)] = b; });
+    // Only where the row may be non-zero (the spans Preprocess recorded; the whole window else).
+    scan.down_spans.ForEach(i, begin, end, [&](int s, int e) {
+      ForEachMarked(
+          d, s, e, NonZeroMask8, [](float x) { return x != 0.0f; },
+          [&](int b) { row_bins[static_cast<size_t>(n++)] = b; });
+    });
     bins_.insert(bins_.end(), row_bins.begin(), row_bins.begin() + n);
     const size_t w0 = weights_.size();
     weights_.resize(w0 + static_cast<size_t>(n));
-    for (int q = 0; q < n; ++q) {
-      const double x = d[row_bins[static_cast<size_t>(q)]];
-      double w = x;  // x^power by multiplication (libm pow was a fifth of the setup)
-      for (int p = 1; p < config.power; ++p) w *= x;
-      weights_[w0 + static_cast<size_t>(q)] = w;
+    // x^power by multiplication (libm pow was a fifth of the setup), ((x x) x) ..., with the
+    // power a constant in each loop.
+    double* w = weights_.data() + w0;
+    const int* jb = row_bins.data();
+    switch (config.power) {
+      case 1:
+        for (int q = 0; q < n; ++q) w[q] = d[jb[q]];
+        break;
+      case 2:
+        for (int q = 0; q < n; ++q) {
+          const double x = d[jb[q]];
+          w[q] = x * x;
+        }
+        break;
+      case 3:
+        for (int q = 0; q < n; ++q) {
+          const double x = d[jb[q]];
+          w[q] = x * x * x;
+        }
+        break;
+      default:
+        for (int q = 0; q < n; ++q) {
+          const double x = d[jb[q]];
+          w[q] = x * x * x * x;
+        }
     }
     row.pixel_end = static_cast<int>(bins_.size());
     if (row.pixel_end > row.pixel_begin) rows_.push_back(row);

@@ -287,6 +287,7 @@ void DroPipeline::UpdateMap(const Scan& s) {
   const int M = s.pre.num_azimuths();
   core::PlacedScan placed;
   placed.image = &s.pre.image;
+  placed.image_spans = &s.pre.image_spans;
   placed.azimuth0_rad = s.pre.azimuths_rad.front();
   placed.resolution_m = s.pre.resolution_m;
   placed.range_offset_m = s.pre.range_offset_m;

@@ -268,9 +268,20 @@ void LocalMap::Update(const PlacedScan& scan, const Pose2& T_world_centre) {
   // The runs of non-zero bins of every row (bins_used of them).
   std::vector<BinRun> bin_runs;
   std::vector<int> run_begin(M + 1, 0);
+  const RowSpans no_spans;  // unknown: whole rows
+  const RowSpans& spans = scan.image_spans != nullptr ? *scan.image_spans : no_spans;
   for (int i = 0; i < M; ++i) {
     run_begin[i] = static_cast<int>(bin_runs.size());
-    AppendPositiveRuns(img + static_cast<size_t>(i) * B, bins_used, &bin_runs);
+    // Only where the row may be non-zero: the spans are apart by a zero bin, so a run never
+    // crosses from one to the next.
+    spans.ForEach(i, 0, bins_used, [&](int s, int e) {
+      const size_t first = bin_runs.size();
+      AppendPositiveRuns(img + static_cast<size_t>(i) * B + s, e - s, &bin_runs);
+      for (size_t k = first; k < bin_runs.size(); ++k) {
+        bin_runs[k].first += s;
+        bin_runs[k].last += s;
+      }
+    });
   }
   run_begin[M] = static_cast<int>(bin_runs.size());
 

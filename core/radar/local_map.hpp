@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/radar/motion_model.hpp"
+#include "core/radar/row_spans.hpp"
 #include "core/shared_loop.hpp"
 #include "core/types.hpp"
 
@@ -35,8 +36,9 @@ struct LocalMapConfig {
 
 // One scan placed in the world for a map update.
 struct PlacedScan {
-  const MatrixXfRow* image = nullptr;  // rows x bins, preprocessed intensities
-  double azimuth0_rad = 0.0;           // azimuth of row 0; rows are evenly spaced over 2 pi
+  const MatrixXfRow* image = nullptr;     // rows x bins, preprocessed intensities
+  const RowSpans* image_spans = nullptr;  // where image may be non-zero (optional)
+  double azimuth0_rad = 0.0;              // azimuth of row 0; rows are evenly spaced over 2 pi
   double resolution_m = 0.0;
   double range_offset_m = 0.0;        // range = bin * resolution + offset
   std::vector<Pose2> T_world_sensor;  // per row: sensor pose at the row's time

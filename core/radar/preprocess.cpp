@@ -60,20 +60,38 @@ float BlurPadded(const float* s, int n, const std::vector<float>& kernel, float*
 
 // Divides y (a blur's output: +0.0f outside the ranges it computed, as copy is there) by mx (all
 // 0 when mx is not positive), also storing the result into copy when that is not null. Only the
-// computed ranges are rescaled: 0 * scale is +0.0f for a finite scale.
-void NormalizeRanges(float* y, int n, float mx, float* copy, const int* ranges, int num_ranges) {
+// computed ranges are rescaled: 0 * scale is +0.0f for a finite scale. Returns false when the
+// whole row was (0 * inf: the zeros outside the ranges are then NaN).
+bool NormalizeRanges(float* y, int n, float mx, float* copy, const int* ranges, int num_ranges) {
   if (!(mx > 0.0f)) {
     std::fill(y, y + n, 0.0f);
     if (copy != nullptr) std::fill(copy, copy + n, 0.0f);
-    return;
+    return true;
   }
   const float scale = 1.0f / mx;
   if (std::isfinite(scale)) {
     ScaleRanges(y, ranges, num_ranges, scale, copy);
-  } else if (copy != nullptr) {  // 0 * inf: every element must be multiplied
+    return true;
+  }
+  if (copy != nullptr) {
     ScaleRowAndCopy(y, n, scale, copy);
   } else {
     ScaleRow(y, n, scale);
+  }
+  return false;
+}
+
+// Records row i's spans in each of `spans` (null ones skipped): the ranges relative to `offset`
+// when only they were written, else the whole of [offset, offset + n).
+void RecordSpans(int i, bool ranges_only, const int* ranges, int num_ranges, int offset, int n,
+                 RowSpans* a, RowSpans* b) {
+  for (RowSpans* s : {a, b}) {
+    if (s == nullptr) continue;
+    if (ranges_only) {
+      s->SetRow(i, ranges, num_ranges, offset);
+    } else {
+      s->SetRowWhole(i, offset, offset + n);
+    }
   }
 }
 
@@ -240,6 +258,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
       out.image.rows() == rows && out.image.cols() == cols && out.up.rows() == rows &&
       out.up.cols() == cols && out.down.rows() == rows && out.down.cols() == cols;
   out.zero_border_begin = out.zero_border_end = -1;  // until this call has written every row
+  for (RowSpans* sp : {&out.image_spans, &out.up_spans, &out.down_spans}) sp->Clear();
   out.stamp_us = scan.stamp_us;
   out.azimuth_times_us = scan.azimuth_times_us;
   out.azimuths_rad = scan.azimuths_rad;
@@ -258,6 +277,9 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
     out.image.resize(rows, cols);
     out.up.resize(0, 0);
     out.down.resize(0, 0);
+    out.image_spans.Start(rows, cols / 32 + 1);
+    out.up_spans.Clear();
+    out.down_spans.Clear();
     ForRowBlocks(rows, threads, [&](int r0, int r1) {
       thread_local std::vector<float> padded, clamped;
       thread_local std::vector<int> ranges;
@@ -274,6 +296,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
         if (h == 0) {
           SubtractClampRow(x, cols, threshold, y);
           NormalizeRowMax(y, 0, cols);
+          out.image_spans.SetRowWhole(i, 0, cols);
           continue;
         }
         // The row padded by reflection, then threshold, clamp and blur in one pass (the blocks
@@ -286,9 +309,11 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
         const float mx = ThresholdCorrelateRowRanges(padded.data(), threshold, blur.data(),
                                                      config.blur_taps, cols, y, nullptr,
                                                      clamped.data(), ranges.data(), &num_ranges);
-        NormalizeRanges(y, cols, mx, nullptr, ranges.data(), num_ranges);
+        const bool ranges_only = NormalizeRanges(y, cols, mx, nullptr, ranges.data(), num_ranges);
+        RecordSpans(i, ranges_only, ranges.data(), num_ranges, 0, cols, &out.image_spans, nullptr);
       }
     });
+    out.image_spans.Finish();
     return;
   }
 
@@ -322,6 +347,10 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   out.down.resize(rows, cols);
   out.image.resize(rows, cols);
   MatrixXfRow* const img[2] = {&out.up, &out.down};
+  RowSpans* const spans[2] = {&out.up_spans, &out.down_spans};
+  for (RowSpans* sp : {&out.image_spans, &out.up_spans, &out.down_spans}) {
+    sp->Start(rows, n / 32 + 1);
+  }
 
   // Each row of each chirp image: GP interpolation, threshold at std_factor * std, blur, divide
   // by the row maximum, zero the hb bins at either end of the window; the rows of the scan's own
@@ -358,9 +387,11 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
           const bool own = (i % 2 == up_parity) == (which == 0);
           float* image_row = own ? out.image.row(i).data() : nullptr;
           float* copy = own ? image_row + begin : nullptr;
+          RowSpans* const own_spans = own ? &out.image_spans : nullptr;
           if (edge) {
             std::fill(r, r + n, 0.0f);
             if (own) std::fill(copy, copy + n, 0.0f);
+            RecordSpans(i, true, nullptr, 0, begin, n, spans[which], own_spans);
           } else {
             if (h == 0) {
               const RowMoments m = gp.InterpolateRowMoments(chirp[which], i, r);
@@ -368,6 +399,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
               SubtractClampRow(r, n, threshold, r);
               NormalizeRowMax(r, 0, n);
               if (own) std::copy(r, r + n, copy);
+              RecordSpans(i, false, nullptr, 0, begin, n, spans[which], own_spans);
             } else {
               // The GP row into the padded buffer, then threshold, clamp and blur in one pass
               // into the image row (blocks whose inputs all clamp to zero are skipped).
@@ -382,7 +414,9 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
               const float mx = ThresholdCorrelateRowRanges(
                   padded.data(), threshold, blur.data(), config.blur_taps, n, r, copy,
                   clamped.data(), ranges.data(), &num_ranges);
-              NormalizeRanges(r, n, mx, copy, ranges.data(), num_ranges);
+              const bool ranges_only = NormalizeRanges(r, n, mx, copy, ranges.data(), num_ranges);
+              RecordSpans(i, ranges_only, ranges.data(), num_ranges, begin, n, spans[which],
+                          own_spans);
             }
             std::fill(r, r + hb, 0.0f);
             std::fill(r + n - hb, r + n, 0.0f);
@@ -401,6 +435,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   });
   out.zero_border_begin = begin;
   out.zero_border_end = end;
+  for (RowSpans* sp : {&out.image_spans, &out.up_spans, &out.down_spans}) sp->Finish();
 }
 
 void SwapImages(PreprocessedScan* a, PreprocessedScan* b) {
@@ -409,6 +444,9 @@ void SwapImages(PreprocessedScan* a, PreprocessedScan* b) {
   std::swap(a->down, b->down);
   std::swap(a->zero_border_begin, b->zero_border_begin);
   std::swap(a->zero_border_end, b->zero_border_end);
+  a->image_spans.swap(b->image_spans);
+  a->up_spans.swap(b->up_spans);
+  a->down_spans.swap(b->down_spans);
 }
 
 }  // namespace threedro::core

@@ -16,6 +16,7 @@
 
 #include "core/radar/doppler.hpp"
 #include "core/radar/gp_interpolation.hpp"
+#include "core/radar/row_spans.hpp"
 #include "core/types.hpp"
 
 namespace threedro::core {
@@ -63,6 +64,9 @@ struct PreprocessedScan {
   // the window; SwapImages carries them with the images.
   int zero_border_begin = -1;
   int zero_border_end = -1;
+  // Where each image may be non-zero, as Preprocess left it (row_spans.hpp); unknown otherwise.
+  // Clear them after writing into the images; SwapImages carries them with the images.
+  RowSpans image_spans, up_spans, down_spans;
   // M x N, in [0, 1]: the image the direct cost registers. Doppler radar: each row from the GP
   // image of its own chirp (row i of `up` for an up-chirp row, of `down` otherwise).
   MatrixXfRow image;
@@ -84,7 +88,8 @@ PreprocessedScan Preprocess(const RadarScan& scan, const PreprocessConfig& confi
 // 11 MB images costs more than the processing itself, so a pipeline should recycle its scans.
 void Preprocess(const RadarScan& scan, const PreprocessConfig& config, PreprocessedScan* out);
 
-// Swaps the images of a and b (image, up, down and their border record), for recycling buffers.
+// Swaps the images of a and b (image, up, down, their border record and their spans), for
+// recycling buffers.
 void SwapImages(PreprocessedScan* a, PreprocessedScan* b);
 
 // Building blocks, exposed for tests and benchmarks. Each works on row `row` of `img` over bins

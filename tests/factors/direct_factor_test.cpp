@@ -8,8 +8,10 @@
 #include <random>
 
 #include "core/error.hpp"
+#include "core/radar/preprocess.hpp"
 #include "factors/losses.hpp"
 #include "factors/simd_support.hpp"
+#include "radar/synthetic_scan.hpp"
 
 namespace threedro::factors {
 namespace {
@@ -112,6 +114,24 @@ double PlainCubic(const Fixture& f, const double* x, bool gyro) {
     }
   }
   return score;
+}
+
+// The direct pixels are looked for only inside the spans Preprocess recorded: the same pixels in
+// the same order as a search of the whole range.
+TEST(DirectFactor, SpansGiveTheWholeRangesPixels) {
+  testing::SyntheticScanSpec spec;
+  spec.v_mps = Eigen::Vector2d(5.0, 0.3);
+  const core::PreprocessedScan s =
+      core::Preprocess(testing::RenderScan(spec, testing::RingOfTargets(120, 6.0, 90.0, 2)));
+  ASSERT_TRUE(s.image_spans.known());
+  core::PreprocessedScan whole = s;
+  whole.image_spans.Clear();
+  const DirectPixels a = MakeDirectPixels(s, {}, nullptr, s.stamp_us, kTwo);
+  const DirectPixels b = MakeDirectPixels(whole, {}, nullptr, whole.stamp_us, kTwo);
+  ASSERT_GT(a.num_pixels(), 1000);
+  EXPECT_EQ(a.row_begin, b.row_begin);
+  EXPECT_EQ(a.range_m, b.range_m);
+  EXPECT_EQ(a.psi, b.psi);
 }
 
 TEST(DirectFactor, DroCubicEqualsPlainLoopGyro) {

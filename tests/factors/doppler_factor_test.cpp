@@ -75,6 +75,25 @@ TEST(DopplerFactor, ScoreMatchesBruteForce) {
   }
 }
 
+// The factor looks for its pixels only inside the spans Preprocess recorded: the same pixels, the
+// same bits, as a search of the whole window.
+TEST(DopplerFactor, SpansGiveTheWholeWindowsPixels) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(6.0, 1.0));
+  ASSERT_TRUE(s.down_spans.known());
+  core::PreprocessedScan whole = s;
+  whole.down_spans.Clear();
+  for (int power : {1, 3}) {
+    DopplerFactorConfig c;
+    c.power = power;
+    const DopplerFactor a(s, c), b(whole, c);
+    ASSERT_GT(a.num_pixels(), 1000);
+    EXPECT_EQ(a.num_pixels(), b.num_pixels());
+    for (const Eigen::Vector2d& v : {Eigen::Vector2d(6.0, 1.0), Eigen::Vector2d(-3.3, 2.7)}) {
+      EXPECT_EQ(a.Score(v), b.Score(v)) << power;
+    }
+  }
+}
+
 // Linear interpolation caches each row's polynomial for its last two integer shifts: whatever
 // the order of the evaluations (repeats, two shifts alternating, a third one evicting), a factor's
 // score and gradient are those of a fresh factor evaluated once at the same velocity.

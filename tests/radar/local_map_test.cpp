@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <random>
 #include <vector>
@@ -61,6 +62,44 @@ TEST(LocalMap, DopplerShiftMovesTheSampledRange) {
   const double r_true = 500 * kRes - 0.6;
   EXPECT_GT(map.RawAt(Eigen::Vector2d(r_true, 0.0)), 0.9f);
   EXPECT_EQ(map.RawAt(Eigen::Vector2d(r_true + 0.6, 0.0)), 0.0f);
+}
+
+// With the image's spans the update visits only the bins inside them: the same grid as a visit
+// of whole rows when the spans hold every non-zero pixel, and no trace of a patch left outside.
+TEST(LocalMap, SpansGiveTheWholeRowsGrid) {
+  Scene sc;
+  sc.image.block(40, 300, 6, 20).setConstant(0.7f);
+  sc.image.block(200, 800, 3, 40).setConstant(1.0f);
+  sc.image.block(201, 100, 1, 1).setConstant(0.4f);
+  RowSpans spans;
+  spans.Start(kRows, 2);
+  const int near_patch[] = {100, 101, 800, 840};
+  for (int i = 40; i < 46; ++i) spans.SetRowWhole(i, 290, 330);
+  for (int i = 200; i < 203; ++i)
+    spans.SetRow(i, near_patch + (i == 201 ? 0 : 2), i == 201 ? 2 : 1, 0);
+  spans.Finish();
+  const Pose2 T{0.2, Eigen::Vector2d(1.0, 0.5)};
+  LocalMap whole(SmallMap()), with_spans(SmallMap());
+  whole.Update(sc.placed(T), T);
+  PlacedScan placed = sc.placed(T);
+  placed.image_spans = &spans;
+  with_spans.Update(placed, T);
+  ASSERT_EQ(whole.raw().total(), with_spans.raw().total());
+  EXPECT_EQ(
+      std::memcmp(whole.raw().data, with_spans.raw().data, whole.raw().total() * sizeof(float)), 0);
+  EXPECT_GT(cv::norm(whole.raw(), cv::NORM_INF), 0.5);
+  // Spans that leave the first patch out: it is not mapped.
+  RowSpans partial;
+  partial.Start(kRows, 1);
+  for (int i = 200; i < 203; ++i) partial.SetRowWhole(i, 0, kBins);
+  partial.Finish();
+  placed.image_spans = &partial;
+  LocalMap some(SmallMap());
+  some.Update(placed, T);
+  const double a = 42 * 2.0 * M_PI / kRows, r = 310 * kRes;
+  const Eigen::Vector2d p = T * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+  EXPECT_GT(whole.RawAt(p), 0.5f);
+  EXPECT_EQ(some.RawAt(p), 0.0f);
 }
 
 TEST(LocalMap, LowPassFilterAndRenormalisedBlur) {

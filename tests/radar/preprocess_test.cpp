@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.hpp"
 #include "core/io/radar_png.hpp"
@@ -202,6 +203,76 @@ TEST(Preprocess, RejectsBadInput) {
   EXPECT_THROW(Preprocess(short_scan), DataError);
 }
 
+// The spans Preprocess records for an image hold every non-zero pixel: outside them each pixel
+// is +0.0f bit for bit; within a row they increase, lie inside the row and are apart by at least
+// one bin (a run of non-zero bins never crosses two). Returns the fraction of pixels they cover.
+double CheckSpans(const MatrixXfRow& img, const RowSpans& spans, const std::string& what) {
+  EXPECT_TRUE(spans.known()) << what;
+  EXPECT_EQ(spans.rows(), img.rows()) << what;
+  const int cols = static_cast<int>(img.cols());
+  long covered = 0, outside_nonzero = 0;
+  for (int i = 0; i < img.rows(); ++i) {
+    std::vector<char> inside(static_cast<size_t>(cols), 0);
+    int last_end = -1;
+    spans.ForEach(i, -1000, cols + 1000, [&](int b, int e) {
+      EXPECT_GT(b, last_end) << what << " row " << i;
+      EXPECT_GE(b, 0) << what;
+      EXPECT_LE(e, cols) << what;
+      last_end = e;
+      covered += e - b;
+      for (int j = std::max(b, 0); j < std::min(e, cols); ++j) inside[static_cast<size_t>(j)] = 1;
+    });
+    const float zero = 0.0f;
+    for (int j = 0; j < cols; ++j) {
+      if (inside[static_cast<size_t>(j)]) continue;
+      const float v = img(i, j);
+      outside_nonzero += std::memcmp(&v, &zero, sizeof v) != 0;
+    }
+  }
+  EXPECT_EQ(outside_nonzero, 0) << what;
+  return static_cast<double>(covered) / static_cast<double>(img.size());
+}
+
+TEST(Preprocess, SpansHoldEveryNonZeroPixel) {
+  threedro::testing::SyntheticScanSpec spec;
+  spec.rows = 120;
+  spec.bins = 1800;
+  spec.v_mps = Eigen::Vector2d(6.0, 0.5);
+  const RadarScan doppler =
+      threedro::testing::RenderScan(spec, threedro::testing::RingOfTargets(60, 6.0, 70.0, 3));
+  spec.doppler = false;
+  const RadarScan single =
+      threedro::testing::RenderScan(spec, threedro::testing::RingOfTargets(60, 6.0, 70.0, 4));
+  PreprocessedScan p;  // recycled across the calls, as the pipeline does
+  for (int blur_taps : {9, 1}) {
+    for (int threads : {1, 2}) {
+      PreprocessConfig config;
+      config.blur_taps = blur_taps;
+      config.threads = threads;
+      const std::string what =
+          "blur " + std::to_string(blur_taps) + ", " + std::to_string(threads) + " threads";
+      Preprocess(doppler, config, &p);
+      const double f_image = CheckSpans(p.image, p.image_spans, "image, " + what);
+      CheckSpans(p.up, p.up_spans, "up, " + what);
+      CheckSpans(p.down, p.down_spans, "down, " + what);
+      Preprocess(single, config, &p);
+      EXPECT_FALSE(p.up_spans.known());
+      const double f_single = CheckSpans(p.image, p.image_spans, "single chirp, " + what);
+      if (blur_taps == 9) {  // the blur's skipped blocks leave most of each row out
+        EXPECT_LT(f_image, 0.5) << what;
+        EXPECT_LT(f_single, 0.5) << what;
+      }
+    }
+  }
+  // Swapped images take their spans along.
+  Preprocess(doppler, PreprocessConfig{}, &p);
+  PreprocessedScan other;
+  SwapImages(&p, &other);
+  EXPECT_FALSE(p.image_spans.known());
+  CheckSpans(other.image, other.image_spans, "swapped image");
+  CheckSpans(other.down, other.down_spans, "swapped down");
+}
+
 // The real Boreas-RT frame: row 0 is a down-chirp (byte 0), odd rows are up-chirps; both GP
 // images must be populated, normalised, and agree with each other at rest (the vehicle is
 // stationary, so both chirps see every target at the same range).
@@ -229,6 +300,10 @@ TEST(Preprocess, RealBoreasRtFrame) {
   }
   // (a row's maximum can fall in the zeroed edge bins of the window, hence > 0.5, not == 1)
   EXPECT_EQ(rows_with_returns, 396);
+  // The spans hold every non-zero pixel, in a small part of the images.
+  EXPECT_LT(CheckSpans(p.image, p.image_spans, "real image"), 0.3);
+  EXPECT_LT(CheckSpans(p.up, p.up_spans, "real up"), 0.3);
+  EXPECT_LT(CheckSpans(p.down, p.down_spans, "real down"), 0.3);
   // Normalised correlation of the two chirp images at zero shift.
   EXPECT_GT(dot / std::sqrt(nu * nd), 0.75);  // 0.84 here; 0.67 if misaligned by 10 bins
 }
