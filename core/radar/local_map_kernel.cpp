@@ -254,12 +254,10 @@ THREEDRO_RADAR_KERNEL(float, SampleGapRun, (const GapRunArgs& g, float raw_max),
           raw_max = std::max(raw_max, out[c + l]);
         }
       }
-      // The blocks with a written cell (the group spans up to three).
+      // The blocks from the first written cell's to the last's (the group spans up to three; a
+      // middle one without a written cell is refreshed needlessly, to the same values).
       const int first = c + __builtin_ctz(bits), last = c + 31 - __builtin_clz(bits);
       for (int bc = first / kMapBlockCells; bc <= last / kMapBlockCells; ++bc) {
-        const int l0 = std::max(0, bc * kMapBlockCells - c);
-        const int l1 = std::min(kLanes, bc * kMapBlockCells + kMapBlockCells - c);
-        if (((bits >> l0) & ((1u << (l1 - l0)) - 1u)) == 0) continue;
         const int key = key_row + bc;
         if (!g.marks[key]) {
           g.marks[key] = 1;
