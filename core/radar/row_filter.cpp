@@ -303,32 +303,6 @@ THREEDRO_RADAR_KERNEL(RowMoments, ComputeRowMoments, (const float* x, int n), (x
   return moments.Finish(x, n);
 }
 
-THREEDRO_RADAR_KERNEL(double, SumRow, (const float* x, int n), (x, n)) {
-  V4d lo = {}, hi = {};
-  int c = 0;
-  for (; c + 16 <= n; c += 16) {  // two groups of 8 per iteration, added in order
-    V4d f0, f1, f2, f3;
-    ToV4d(x + c, &f0);
-    ToV4d(x + c + 4, &f1);
-    ToV4d(x + c + 8, &f2);
-    ToV4d(x + c + 12, &f3);
-    lo += f0;
-    hi += f1;
-    lo += f2;
-    hi += f3;
-  }
-  for (; c + 8 <= n; c += 8) {
-    V4d f0, f1;
-    ToV4d(x + c, &f0);
-    ToV4d(x + c + 4, &f1);
-    lo += f0;
-    hi += f1;
-  }
-  double s0 = lo[0];
-  for (; c < n; ++c) s0 += x[c];
-  return s0 + lo[1] + lo[2] + lo[3] + hi[0] + hi[1] + hi[2] + hi[3];
-}
-
 namespace {
 
 // PowerOfByte of x[0, 8): byte -> int -> float (exact: a byte fits a float's significand), then
@@ -356,7 +330,7 @@ __attribute__((always_inline)) inline void AddPowersOfBytes(const std::uint8_t* 
 // or a float in [1/255, 1] with a 24-bit significand and an exponent of at least -8 (1/255 >
 // 2^-8), so a multiple of 2^-31; so is every partial sum, which lies in [0, n] with n < 2^22. A
 // double holds every multiple of 2^-31 below 2^22 exactly (22 + 31 = 53 significant bits), so
-// every addition is exact and the result is the exact sum, the same as SumRow of the powers.
+// every addition is exact and the result is the exact sum.
 THREEDRO_RADAR_KERNEL(double, SumPowerBytes, (const std::uint8_t* x, int n), (x, n)) {
   V4d a0 = {}, a1 = {}, a2 = {}, a3 = {};
   int c = 0;
@@ -371,33 +345,6 @@ THREEDRO_RADAR_KERNEL(double, SumPowerBytes, (const std::uint8_t* x, int n), (x,
   for (; c < n; ++c) s += PowerOfByte(x[c]);
   const V4d a = (a0 + a1) + (a2 + a3);
   return s + a[0] + a[1] + a[2] + a[3];
-}
-
-THREEDRO_RADAR_KERNEL(bool, AllFinite, (const float* x, int n), (x, n)) {
-  // A float is NaN or infinite exactly when its exponent bits are all ones.
-  constexpr std::uint32_t kExponent = 0x7f800000u;
-  V8u bad = {};
-  int c = 0;
-  for (; c + 2 * kLanes <= n; c += 2 * kLanes) {
-    V8u b0, b1;
-    std::memcpy(&b0, x + c, sizeof b0);
-    std::memcpy(&b1, x + c + kLanes, sizeof b1);
-    bad |= (V8u)((b0 & kExponent) == kExponent);
-    bad |= (V8u)((b1 & kExponent) == kExponent);
-  }
-  for (; c + kLanes <= n; c += kLanes) {
-    V8u b;
-    std::memcpy(&b, x + c, sizeof b);
-    bad |= (V8u)((b & kExponent) == kExponent);
-  }
-  std::uint32_t any = 0;
-  for (int k = 0; k < kLanes; ++k) any |= bad[k];
-  for (; c < n; ++c) {
-    std::uint32_t b;
-    std::memcpy(&b, x + c, sizeof b);
-    any |= (b & kExponent) == kExponent;
-  }
-  return any == 0;
 }
 
 THREEDRO_RADAR_KERNEL(void, SubtractClampRow, (const float* x, int n, float threshold, float* y),

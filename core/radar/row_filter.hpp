@@ -46,18 +46,9 @@ RowMoments ComputeRowMoments(const float* x, int n);
 RowMoments CorrelateRowsMoments(const float* const* src, const float* const* weights, int num_src,
                                 int taps, int width, float* out);
 
-// Sum of x[0, n) in double, as eight interleaved partial sums (element c to sum c % 8, the tail
-// to sum 0) combined in order. For powers read from a PNG (multiples of 2^-31 in [0, 1]) and
-// fewer than 2^22 of them in total, every partial sum is exact, so any order gives the same
-// double as a single serial sum.
-double SumRow(const float* x, int n);
-
-// Sum in double of PowerOfByte(x[j]) (core/types.hpp) over j in [0, n), n < 2^22: bit for bit
-// SumRow of those powers, since both sums are exact (see row_filter.cpp), whatever the order.
+// Sum in double of PowerOfByte(x[j]) (core/types.hpp) over j in [0, n), n < 2^22: the exact sum
+// (every partial sum is exact, see row_filter.cpp), so the same double as any serial sum.
 double SumPowerBytes(const std::uint8_t* x, int n);
-
-// True when every x[0, n) is finite (no NaN or infinity).
-bool AllFinite(const float* x, int n);
 
 // y[c] = max(x[c] - threshold, 0.0f) for c in [0, n); y may equal x.
 void SubtractClampRow(const float* x, int n, float threshold, float* y);

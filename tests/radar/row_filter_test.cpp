@@ -288,10 +288,8 @@ TEST(PowerByteKernels, SumPowerBytesIsExactInAnyOrder) {
         double reversed = 0.0;
         for (int c = n - 1; c >= 0; --c) reversed += PowerOfByte(x[c]);
         const double got = SumPowerBytes(x, n);
-        const std::vector<float> p = PowersOf(x, n);
         EXPECT_TRUE(SameBits(got, serial)) << n;
         EXPECT_TRUE(SameBits(got, reversed)) << n;
-        EXPECT_TRUE(SameBits(got, SumRow(p.data(), n))) << n;
         EXPECT_TRUE(SameBits(got, ExactPowerSum(x, n))) << n;
       }
     }
@@ -306,16 +304,6 @@ TEST(RowKernels, SameBitsAsPlainLoops) {
     for (int n : {0, 1, 7, 8, 9, 31, 32, 33, 63, 100, 1811}) {
       std::vector<float> x(static_cast<size_t>(n));
       for (float& v : x) v = u(rng);
-      // SumRow: eight interleaved sums, the tail to sum 0.
-      double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-      int c = 0;
-      for (; c + 8 <= n; c += 8) {
-        for (int k = 0; k < 8; ++k) s[k] += x[static_cast<size_t>(c + k)];
-      }
-      for (; c < n; ++c) s[0] += x[static_cast<size_t>(c)];
-      const double want_sum = s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7];
-      EXPECT_TRUE(SameBits(SumRow(x.data(), n), want_sum)) << n;
-
       std::vector<float> want(x.size()), got(x.size(), 5.0f), copy(x.size(), 5.0f);
       for (size_t k = 0; k < x.size(); ++k) want[k] = std::max(x[k] - 0.25f, 0.0f);
       SubtractClampRow(x.data(), n, 0.25f, got.data());
@@ -331,7 +319,6 @@ TEST(RowKernels, SameBitsAsPlainLoops) {
       ScaleRowAndCopy(got.data(), n, 1.7f, copy.data());
       EXPECT_TRUE(SameBits(got, want) && SameBits(copy, want)) << n;
 
-      EXPECT_TRUE(AllFinite(x.data(), n));
       got = x;
       ZeroRow(got.data(), n);
       EXPECT_TRUE(SameBits(got, std::vector<float>(x.size(), 0.0f)));
@@ -339,14 +326,6 @@ TEST(RowKernels, SameBitsAsPlainLoops) {
         got[static_cast<size_t>(n - 1)] = -0.0f;  // not +0.0f: rewritten
         ZeroRow(got.data(), n);
         EXPECT_FALSE(std::signbit(got[static_cast<size_t>(n - 1)]));
-        for (float bad : {std::nanf(""), INFINITY, -INFINITY}) {
-          for (int at : {0, n / 2, n - 1}) {
-            std::vector<float> y = x;
-            y[static_cast<size_t>(at)] = bad;
-            EXPECT_FALSE(AllFinite(y.data(), n)) << n << " at " << at;
-            EXPECT_FALSE(std::isfinite(SumRow(y.data(), n))) << n << " at " << at;
-          }
-        }
       }
     }
   });
