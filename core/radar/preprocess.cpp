@@ -81,6 +81,26 @@ bool NormalizeRanges(float* y, int n, float mx, float* copy, const int* ranges, 
   return false;
 }
 
+// Sets to +0.0f the bins of row i's spans in `old` (bins of the image row `row`) that the ranges
+// (relative to `offset`) do not cover: where a recycled image row was non-zero and the blur, told
+// not to store its zero blocks, wrote nothing.
+void ZeroOldSpans(const RowSpans& old, int i, const int* ranges, int num_ranges, int offset,
+                  float* row) {
+  const int* b = old.RowBounds(i);
+  int k = 0;
+  for (int s = 0; s < old.RowCount(i); ++s) {
+    int cur = b[2 * s];
+    const int end = b[2 * s + 1];
+    while (cur < end) {
+      while (k < num_ranges && ranges[2 * k + 1] + offset <= cur) ++k;
+      const int next = k < num_ranges ? std::min(ranges[2 * k] + offset, end) : end;
+      if (next > cur) std::fill(row + cur, row + next, 0.0f);
+      if (k >= num_ranges || ranges[2 * k] + offset >= end) break;
+      cur = ranges[2 * k + 1] + offset;
+    }
+  }
+}
+
 // Records row i's spans in each of `spans` (null ones skipped): the ranges relative to `offset`
 // when only they were written, else the whole of [offset, offset + n).
 void RecordSpans(int i, bool ranges_only, const int* ranges, int num_ranges, int offset, int n,
@@ -258,6 +278,13 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
       out.image.rows() == rows && out.image.cols() == cols && out.up.rows() == rows &&
       out.up.cols() == cols && out.down.rows() == rows && out.down.cols() == cols;
   out.zero_border_begin = out.zero_border_end = -1;  // until this call has written every row
+  // Where the recycled images are non-zero (their spans, recorded by the Preprocess that wrote
+  // them): only those bins need zeroing again, not every block the blur skips (about 87 % of the
+  // window, 19 MB of stores per Boreas-RT scan).
+  const bool doppler_spans_kept =
+      border_zero && out.image_spans.known() && out.up_spans.known() && out.down_spans.known();
+  const bool single_spans_kept =
+      !doppler && out.image.rows() == rows && out.image.cols() == cols && out.image_spans.known();
   for (RowSpans* sp : {&out.image_spans, &out.up_spans, &out.down_spans}) sp->Clear();
   out.stamp_us = scan.stamp_us;
   out.azimuth_times_us = scan.azimuth_times_us;
@@ -277,7 +304,7 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
     out.image.resize(rows, cols);
     out.up.resize(0, 0);
     out.down.resize(0, 0);
-    out.image_spans.Start(rows, cols / 32 + 1);
+    const bool keep = out.image_spans.Start(rows, cols / 32 + 1, single_spans_kept);
     out.up_spans.Clear();
     out.down_spans.Clear();
     ForRowBlocks(rows, threads, [&](int r0, int r1) {
@@ -307,9 +334,10 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
         }
         int num_ranges = 0;
         const float mx = ThresholdCorrelateRowRanges(padded.data(), threshold, blur.data(),
-                                                     config.blur_taps, cols, y, nullptr,
+                                                     config.blur_taps, cols, y, nullptr, !keep,
                                                      clamped.data(), ranges.data(), &num_ranges);
         const bool ranges_only = NormalizeRanges(y, cols, mx, nullptr, ranges.data(), num_ranges);
+        if (keep) ZeroOldSpans(out.image_spans, i, ranges.data(), num_ranges, 0, y);
         RecordSpans(i, ranges_only, ranges.data(), num_ranges, 0, cols, &out.image_spans, nullptr);
       }
     });
@@ -348,8 +376,9 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
   out.image.resize(rows, cols);
   MatrixXfRow* const img[2] = {&out.up, &out.down};
   RowSpans* const spans[2] = {&out.up_spans, &out.down_spans};
+  bool keep = doppler_spans_kept;
   for (RowSpans* sp : {&out.image_spans, &out.up_spans, &out.down_spans}) {
-    sp->Start(rows, n / 32 + 1);
+    keep = sp->Start(rows, n / 32 + 1, doppler_spans_kept) && keep;
   }
 
   // Each row of each chirp image: GP interpolation, threshold at std_factor * std, blur, divide
@@ -412,9 +441,14 @@ void Preprocess(const RadarScan& scan, const PreprocessConfig& config, Preproces
               }
               int num_ranges = 0;
               const float mx = ThresholdCorrelateRowRanges(
-                  padded.data(), threshold, blur.data(), config.blur_taps, n, r, copy,
+                  padded.data(), threshold, blur.data(), config.blur_taps, n, r, copy, !keep,
                   clamped.data(), ranges.data(), &num_ranges);
               const bool ranges_only = NormalizeRanges(r, n, mx, copy, ranges.data(), num_ranges);
+              if (keep) {
+                ZeroOldSpans(*spans[which], i, ranges.data(), num_ranges, begin, row);
+                if (own)
+                  ZeroOldSpans(out.image_spans, i, ranges.data(), num_ranges, begin, image_row);
+              }
               RecordSpans(i, ranges_only, ranges.data(), num_ranges, begin, n, spans[which],
                           own_spans);
             }

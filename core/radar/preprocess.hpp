@@ -60,13 +60,21 @@ struct PreprocessedScan {
   // Preprocess's record of the images' border (Doppler radar): all three are zero outside bins
   // [zero_border_begin, zero_border_end) as it left them; -1 when unknown. Preprocessing into the
   // scan again with the same shape and window then does not read that border back (a third of
-  // the images, 11 MB per Boreas-RT scan). Set them to -1 after writing into the images outside
-  // the window; SwapImages carries them with the images.
+  // the images, 11 MB per Boreas-RT scan). SwapImages carries it with the images.
   int zero_border_begin = -1;
   int zero_border_end = -1;
   // Where each image may be non-zero, as Preprocess left it (row_spans.hpp); unknown otherwise.
-  // Clear them after writing into the images; SwapImages carries them with the images.
+  // Readers visit only these spans, and Preprocessing into the scan again zeroes only them.
+  // SwapImages carries them with the images.
   RowSpans image_spans, up_spans, down_spans;
+  // After writing into image, up or down: forgets the border record and the spans, which no
+  // longer describe the images.
+  void MarkImagesWritten() {
+    zero_border_begin = zero_border_end = -1;
+    image_spans.Clear();
+    up_spans.Clear();
+    down_spans.Clear();
+  }
   // M x N, in [0, 1]: the image the direct cost registers. Doppler radar: each row from the GP
   // image of its own chirp (row i of `up` for an up-chirp row, of `down` otherwise).
   MatrixXfRow image;

@@ -427,7 +427,7 @@ __attribute__((always_inline)) inline bool AllAtMost(const float* x, int n, cons
 template <int kTaps>
 __attribute__((always_inline)) inline float ThresholdCorrelateImpl(
     const float* x, float threshold, const float* weights, int taps_rt, int width, float* out,
-    float* zero_copy, float* scratch, int* ranges, int* num_ranges) {
+    float* zero_copy, bool store_zero_blocks, float* scratch, int* ranges, int* num_ranges) {
   const int taps = kTaps > 0 ? kTaps : taps_rt;
   const int span = 4 * kLanes + taps - 1;  // the inputs of one block of 4 * kLanes outputs
   V8f wv[kTaps > 0 ? kTaps : 1] = {};      // broadcast once (see CorrelatePass)
@@ -442,6 +442,7 @@ __attribute__((always_inline)) inline float ThresholdCorrelateImpl(
   int c = 0;
   for (; c + 4 * kLanes <= width; c += 4 * kLanes) {
     if (AllAtMost(x + c, span, thr)) {  // every input clamps to a zero
+      if (!store_zero_blocks) continue;
       for (int k = 0; k < 4; ++k) std::memcpy(out + c + k * kLanes, &zero, sizeof zero);
       if (zero_copy != nullptr) {
         for (int k = 0; k < 4; ++k) std::memcpy(zero_copy + c + k * kLanes, &zero, sizeof zero);
@@ -500,15 +501,16 @@ __attribute__((always_inline)) inline float ThresholdCorrelateImpl(
 
 THREEDRO_RADAR_KERNEL(float, ThresholdCorrelateRowRanges,
                       (const float* x, float threshold, const float* weights, int taps, int width,
-                       float* out, float* zero_copy, float* scratch, int* ranges, int* num_ranges),
-                      (x, threshold, weights, taps, width, out, zero_copy, scratch, ranges,
-                       num_ranges)) {
+                       float* out, float* zero_copy, bool store_zero_blocks, float* scratch,
+                       int* ranges, int* num_ranges),
+                      (x, threshold, weights, taps, width, out, zero_copy, store_zero_blocks,
+                       scratch, ranges, num_ranges)) {
   if (taps == 9) {
-    return ThresholdCorrelateImpl<9>(x, threshold, weights, taps, width, out, zero_copy, scratch,
-                                     ranges, num_ranges);
+    return ThresholdCorrelateImpl<9>(x, threshold, weights, taps, width, out, zero_copy,
+                                     store_zero_blocks, scratch, ranges, num_ranges);
   }
-  return ThresholdCorrelateImpl<0>(x, threshold, weights, taps, width, out, zero_copy, scratch,
-                                   ranges, num_ranges);
+  return ThresholdCorrelateImpl<0>(x, threshold, weights, taps, width, out, zero_copy,
+                                   store_zero_blocks, scratch, ranges, num_ranges);
 }
 
 THREEDRO_RADAR_KERNEL(void, ZeroRow, (float* x, int n), (x, n)) {

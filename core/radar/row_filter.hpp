@@ -24,13 +24,15 @@ float CorrelateRowSparse(const float* src, const float* weights, int taps, int w
 // SubtractClampRow(x, width + taps - 1, threshold, s) then CorrelateRowSparse(s, ...), the same
 // bits, in one pass: a block of 32 outputs whose inputs are all <= threshold (all clamp to a zero)
 // is stored as +0.0f without clamping them, and +0.0f is stored into zero_copy there too (unless
-// it is null); the others' inputs are clamped into scratch (room for width + taps - 1 floats) and
-// correlated from there. Lists the outputs it computed, the only ones that can be nonzero, as
-// ranges [ranges[2 k], ranges[2 k + 1]), k < *num_ranges, increasing, adjacent ones merged
-// (room for 2 * (width / 32 + 1) ints). Returns the maximum of out and 0.
+// it is null); with store_zero_blocks false such a block is not stored at all (the caller knows
+// the outputs are +0.0f there already). The others' inputs are clamped into scratch (room for
+// width + taps - 1 floats) and correlated from there. Lists the outputs it computed, the only
+// ones that can be nonzero, as ranges [ranges[2 k], ranges[2 k + 1]), k < *num_ranges,
+// increasing, adjacent ones merged (room for 2 * (width / 32 + 1) ints). Returns the maximum of
+// out and 0.
 float ThresholdCorrelateRowRanges(const float* x, float threshold, const float* weights, int taps,
-                                  int width, float* out, float* zero_copy, float* scratch,
-                                  int* ranges, int* num_ranges);
+                                  int width, float* out, float* zero_copy, bool store_zero_blocks,
+                                  float* scratch, int* ranges, int* num_ranges);
 
 // Row mean and unbiased variance in double as ThresholdRow has always computed them: four
 // interleaved partial sums (element c goes to sum c % 4, the tail to sum 0) of x - x[0] and of

@@ -15,13 +15,25 @@ class RowSpans {
   bool known() const { return known_; }
   int rows() const { return rows_; }
 
-  // Unknown, with room for `rows` rows of up to max_spans spans each; every row has no span.
-  void Start(int rows, int max_spans) {
+  // Unknown, with room for `rows` rows of up to max_spans spans each; every row has no span. With
+  // keep_rows, when the rows and the room are as before, every row keeps its spans instead (read
+  // them with RowCount and RowBounds until SetRow replaces them); returns whether they were kept.
+  bool Start(int rows, int max_spans, bool keep_rows = false) {
     known_ = false;
-    rows_ = std::max(rows, 0);
-    max_spans_ = std::max(max_spans, 1);
+    rows = std::max(rows, 0);
+    max_spans = std::max(max_spans, 1);
+    if (keep_rows && rows == rows_ && max_spans == max_spans_) return true;
+    rows_ = rows;
+    max_spans_ = max_spans;
     count_.assign(static_cast<size_t>(rows_), 0);
     bounds_.resize(static_cast<size_t>(rows_) * static_cast<size_t>(2 * max_spans_));
+    return false;
+  }
+  // Row i's spans as last set (whether or not known() now): RowCount(i) pairs of bins
+  // [RowBounds(i)[2 k], RowBounds(i)[2 k + 1]).
+  int RowCount(int i) const { return count_[static_cast<size_t>(i)]; }
+  const int* RowBounds(int i) const {
+    return bounds_.data() + static_cast<size_t>(i) * static_cast<size_t>(2 * max_spans_);
   }
   // Row i's spans: [bounds[2 k] + offset, bounds[2 k + 1] + offset) for k < num_spans,
   // increasing. More than max_spans of them are stored as the one span that covers them all. Rows

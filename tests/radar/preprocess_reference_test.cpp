@@ -228,7 +228,7 @@ TEST(PreprocessReference, DopplerBitIdenticalAnyThreads) {
     got.down.setConstant(0.5f);
     got.image.setConstant(0.5f);
     got.image(0, 0) = -0.0f;
-    got.zero_border_begin = got.zero_border_end = -1;
+    got.MarkImagesWritten();
     Preprocess(s, config, &got);
     EXPECT_TRUE(ImagesBitEqual(got, want));
   }
@@ -275,6 +275,41 @@ TEST(PreprocessReference, RecycledScanIsFreshAfterTheWindowOrShapeChanges) {
   Preprocess(s, config, &got);
   const PreprocessedScan want = reference::Preprocess(s, config);
   EXPECT_TRUE(ImagesBitEqual(got, want));
+}
+
+// Recycled into a scan of the same shape and window, Preprocess zeroes only where the recycled
+// images were non-zero (their spans) instead of storing every zero block: the outputs must be
+// those of a fresh scan, scan after scan, for both radars, any threads, through SwapImages, and
+// after a caller wrote into an image and cleared its spans.
+TEST(PreprocessReference, RecycledSameShapeScansAreFresh) {
+  for (bool doppler : {true, false}) {
+    std::vector<RadarScan> scans;
+    for (unsigned seed : {21u, 22u, 23u, 24u}) {
+      scans.push_back(NoisyScan(64, 1811, doppler, seed % 2 == 0, seed));
+    }
+    for (int threads : {1, 2}) {
+      PreprocessConfig config;
+      config.max_range_m = 70.0;
+      config.threads = threads;
+      PreprocessedScan got, spare;
+      for (int round = 0; round < 2; ++round) {
+        for (const RadarScan& scan : scans) {
+          Preprocess(scan, config, &got);
+          const PreprocessedScan want = reference::Preprocess(scan, config);
+          EXPECT_TRUE(ImagesBitEqual(got, want))
+              << "doppler " << doppler << ", " << threads << " threads, round " << round;
+          SwapImages(&got, &spare);  // the next scan reuses the one before's buffers
+        }
+      }
+      // A caller writes into the images and says so: the next scan is fresh again.
+      Preprocess(scans[0], config, &got);
+      got.image.setConstant(0.5f);
+      if (doppler) got.down.setConstant(0.25f);
+      got.MarkImagesWritten();
+      Preprocess(scans[1], config, &got);
+      EXPECT_TRUE(ImagesBitEqual(got, reference::Preprocess(scans[1], config)));
+    }
+  }
 }
 
 TEST(PreprocessReference, SingleChirpBitIdenticalAnyThreads) {

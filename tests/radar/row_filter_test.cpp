@@ -117,10 +117,22 @@ TEST(ThresholdCorrelateRowRanges, SameBitsAsClampThenCorrelate) {
         std::vector<int> ranges(static_cast<size_t>(2 * (width / 32 + 1)));
         int num_ranges = -1;
         const float got_max = ThresholdCorrelateRowRanges(
-            x.data(), 0.5f, w.data(), taps, width, got.data(), zero_copy.data(), scratch.data(),
-            ranges.data(), &num_ranges);
+            x.data(), 0.5f, w.data(), taps, width, got.data(), zero_copy.data(), true,
+            scratch.data(), ranges.data(), &num_ranges);
         EXPECT_TRUE(SameBits(got, want)) << "taps " << taps << " width " << width;
         EXPECT_EQ(std::memcmp(&got_max, &want_max, sizeof want_max), 0) << width;
+        // Without the zero blocks' stores: the same ranges, the same computed outputs, and the
+        // outputs outside the ranges left as they were.
+        std::vector<float> kept(want.size(), 7.0f), kept_copy(want.size(), 7.0f);
+        std::vector<int> kept_ranges(ranges.size());
+        int kept_num = -1;
+        const float kept_max = ThresholdCorrelateRowRanges(
+            x.data(), 0.5f, w.data(), taps, width, kept.data(), kept_copy.data(), false,
+            scratch.data(), kept_ranges.data(), &kept_num);
+        EXPECT_EQ(std::memcmp(&kept_max, &want_max, sizeof want_max), 0) << width;
+        ASSERT_EQ(kept_num, num_ranges);
+        EXPECT_TRUE(
+            std::equal(ranges.begin(), ranges.begin() + 2 * num_ranges, kept_ranges.begin()));
         std::vector<char> listed(want.size(), 0);
         for (int k = 0; k < num_ranges; ++k) {
           for (int c = ranges[static_cast<size_t>(2 * k)];
@@ -129,6 +141,9 @@ TEST(ThresholdCorrelateRowRanges, SameBitsAsClampThenCorrelate) {
           }
         }
         for (size_t c = 0; c < want.size(); ++c) {
+          EXPECT_EQ(kept_copy[c], 7.0f) << c;
+          const float k = kept[c];
+          EXPECT_EQ(std::memcmp(&k, listed[c] ? &want[c] : &kept_copy[c], sizeof k), 0) << c;
           if (listed[c]) {
             EXPECT_EQ(zero_copy[c], 7.0f) << c;  // left to the scaling
           } else {
