@@ -56,11 +56,9 @@ DirectPixels MakeDirectPixels(const core::PreprocessedScan& scan, const DirectPi
     const float* row = scan.image.data() + static_cast<size_t>(i) * N;
     // Collected into scratch and appended in one go (see DopplerFactor).
     int n = 0;
-    scan.image_spans.ForEach(i, j0, j1 + 1, [&](int s, int e) {
-      ForEachMarked(
-          row, s, e, PositiveMask8, [](float x) { return x > 0.0f; },
-          [&](int j) { row_bins[static_cast<size_t>(n++)] = j; });
-    });
+    ForEachMarkedInSpans(
+        scan.image_spans, i, row, j0, j1 + 1, PositiveMask8, [](float x) { return x > 0.0f; },
+        [&](int j) { row_bins[static_cast<size_t>(n++)] = j; });
     const size_t p0 = px.psi.size();
     px.range_m.resize(p0 + static_cast<size_t>(n));
     px.psi.resize(p0 + static_cast<size_t>(n));

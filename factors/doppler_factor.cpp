@@ -52,12 +52,9 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
     row.pixel_begin = static_cast<int>(bins_.size());
     const float* d = scan.down.row(i).data();
     int n = 0;
-    // Only where the row may be non-zero (the spans Preprocess recorded; the whole window else).
-    scan.down_spans.ForEach(i, begin, end, [&](int s, int e) {
-      ForEachMarked(
-          d, s, e, NonZeroMask8, [](float x) { return x != 0.0f; },
-          [&](int b) { row_bins[static_cast<size_t>(n++)] = b; });
-    });
+    ForEachMarkedInSpans(
+        scan.down_spans, i, d, begin, end, NonZeroMask8, [](float x) { return x != 0.0f; },
+        [&](int b) { row_bins[static_cast<size_t>(n++)] = b; });
     bins_.insert(bins_.end(), row_bins.begin(), row_bins.begin() + n);
     const size_t w0 = weights_.size();
     weights_.resize(w0 + static_cast<size_t>(n));

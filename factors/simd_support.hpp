@@ -6,6 +6,7 @@
 #include <atomic>
 
 #include "core/radar/kernel_clones.hpp"
+#include "core/radar/row_spans.hpp"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define THREEDRO_HAVE_AVX2_KERNELS 1
@@ -84,6 +85,14 @@ inline void ForEachMarked(const float* x, int begin, int end, Mask8 mask8, Scala
   for (; j < end; ++j) {
     if (scalar(x[j])) fn(j);
   }
+}
+
+// ForEachMarked over the parts of [begin, end) inside the spans of image row `row` (x is that
+// row; the whole interval when the spans are unknown): outside them the row is zero.
+template <class Mask8, class Scalar, class Fn>
+inline void ForEachMarkedInSpans(const core::RowSpans& spans, int row, const float* x, int begin,
+                                 int end, Mask8 mask8, Scalar scalar, Fn fn) {
+  spans.ForEach(row, begin, end, [&](int s, int e) { ForEachMarked(x, s, e, mask8, scalar, fn); });
 }
 
 }  // namespace threedro::factors

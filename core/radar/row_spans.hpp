@@ -32,14 +32,12 @@ class RowSpans {
   // Row i's spans as last set (whether or not known() now): RowCount(i) pairs of bins
   // [RowBounds(i)[2 k], RowBounds(i)[2 k + 1]).
   int RowCount(int i) const { return count_[static_cast<size_t>(i)]; }
-  const int* RowBounds(int i) const {
-    return bounds_.data() + static_cast<size_t>(i) * static_cast<size_t>(2 * max_spans_);
-  }
+  const int* RowBounds(int i) const { return bounds_.data() + RowOffset(i); }
   // Row i's spans: [bounds[2 k] + offset, bounds[2 k + 1] + offset) for k < num_spans,
   // increasing. More than max_spans of them are stored as the one span that covers them all. Rows
   // may be set from different threads.
   void SetRow(int i, const int* bounds, int num_spans, int offset) {
-    int* out = bounds_.data() + static_cast<size_t>(i) * static_cast<size_t>(2 * max_spans_);
+    int* out = bounds_.data() + RowOffset(i);
     if (num_spans > max_spans_) {
       out[0] = bounds[0] + offset;
       out[1] = bounds[2 * num_spans - 1] + offset;
@@ -66,8 +64,8 @@ class RowSpans {
       if (hi > lo) fn(lo, hi);
       return;
     }
-    const int* b = bounds_.data() + static_cast<size_t>(i) * static_cast<size_t>(2 * max_spans_);
-    for (int k = 0; k < count_[static_cast<size_t>(i)]; ++k) {
+    const int* b = RowBounds(i);
+    for (int k = 0; k < RowCount(i); ++k) {
       const int s = std::max(b[2 * k], lo), e = std::min(b[2 * k + 1], hi);
       if (e > s) fn(s, e);
     }
@@ -82,6 +80,10 @@ class RowSpans {
   }
 
  private:
+  size_t RowOffset(int i) const {
+    return static_cast<size_t>(i) * static_cast<size_t>(2 * max_spans_);
+  }
+
   bool known_ = false;
   int rows_ = 0;
   int max_spans_ = 1;
