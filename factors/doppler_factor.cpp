@@ -25,11 +25,15 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
 
   // Pixels of the down image inside both the preprocessed window and [min_range, max_range].
   const double res = scan.resolution_m;
+  if (!(config.edge_margin_m >= 0.0)) {
+    throw std::invalid_argument("DopplerFactor: edge_margin_m must be >= 0");
+  }
+  const int margin = static_cast<int>(std::ceil(config.edge_margin_m / res));
   const int b_lo =
-      std::max(scan.bin_begin,
+      std::max(scan.bin_begin + margin,
                static_cast<int>(std::ceil((config.min_range_m - scan.range_offset_m) / res)));
   const int b_hi =
-      std::min(scan.bin_end,
+      std::min(scan.bin_end - margin,
                static_cast<int>(std::floor((config.max_range_m - scan.range_offset_m) / res)) + 1);
   // b_down - b_up = 2 beta (cos a vx + sin a vy) / res (docs/conventions.md).
   const double k = 2.0 * scan.beta_s / res;

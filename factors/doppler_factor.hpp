@@ -40,6 +40,11 @@ struct DopplerFactorConfig {
   // Range of the down-image pixels used (also bounded by the preprocessed window).
   double min_range_m = 4.0;
   double max_range_m = 200.0;
+  // Down pixels are kept this far inside the preprocessed window, so that up to the chirp offset
+  // 2 beta |v| of that size (3 m: 30 m/s) a pixel compares with the up image's content, not
+  // with the zeros outside the window. Such zeros score every shift below shift 0: where the
+  // edge is bright (the ground of a bridge deck) they hold the estimate at v = 0 at any speed.
+  double edge_margin_m = 3.0;
   // Optional lateral Doppler velocity bias of the DRO reference: the shift is computed from
   // (vx, vy + b) when vx > 3 m/s, else from (vx, vy + vx * b / 3). 0 disables it.
   double vy_bias_mps = 0.0;

@@ -253,6 +253,8 @@ void Schema(V& v, RunConfig* c, ReferenceSwitches* sw) {
   // doppler:
   v.Field("doppler.min_range", &d.preprocess.min_range_m, ck::NonNegative(), "m");
   v.Field("doppler.max_range", &d.preprocess.max_range_m, ck::Positive(), "m");
+  v.Field("doppler.edge_margin", &d.doppler.edge_margin_m, ck::NonNegative(),
+          "m; the Doppler factor's pixels stay this far inside the window");
 
   // direct:
   v.Field("direct.min_range", &d.direct.min_range_m, ck::NonNegative(), "m");

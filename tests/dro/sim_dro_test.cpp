@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
+#include "core/eval/velocity_metrics.hpp"
 #include "core/io/sequence.hpp"
 #include "core/lie.hpp"
 #include "core/sim/simulator.hpp"
@@ -64,12 +66,15 @@ Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
 
 // A Boreas-RT sequence of `scene` driven by the shared real trajectory from start_s.
 core::Sequence SimulateReal(const testing::TempDir& tmp, const std::string& traj,
-                            const std::string& scene, double start_s, double duration_s) {
+                            const std::string& scene, double start_s, double duration_s,
+                            std::uint64_t seed = 1, double max_range_m = 100.0) {
   core::sim::SimulatorConfig sc;
   sc.trajectory_csv = traj;
   sc.scene = scene;
   sc.start_s = start_s;
   sc.duration_s = duration_s;
+  sc.seed = seed;
+  sc.max_range_m = max_range_m;
   const std::string dir = (tmp.path() / "boreas-2025-01-01-00-00").string();
   core::sim::SimulateSequence(sc, dir);
   return core::Sequence::Open(dir);
@@ -136,6 +141,70 @@ TEST(SimulatedDro, MovingStartWithDoppler) {
     degraded += r.degraded ? 1 : 0;
   }
   EXPECT_LE(degraded, 1);
+}
+
+// dro-gd (default configuration, no lateral Doppler bias) on a sequence: each scan's planar
+// velocity error against the ground truth at its middle, and that ground-truth speed.
+struct ScanError {
+  double error_mps;
+  double speed_mps;
+};
+std::vector<ScanError> DroGdErrors(const core::Sequence& seq, double edge_margin_m) {
+  solvers::DroConfig c;
+  c.mode = solvers::DroMode::kDroGD;
+  c.vy_bias_prior_mps = 0.0;
+  c.doppler.edge_margin_m = edge_margin_m;
+  solvers::DroPipeline dro(c, seq.T_radar_imu().topLeftCorner<3, 3>(), true);
+  std::vector<ScanError> out;
+  dro.SetCallback([&](const solvers::ScanResult& r) {
+    Eigen::Vector3d v_gt;
+    const core::Time_us mid_us = (r.first_azimuth_us + r.last_azimuth_us) / 2;
+    // The last scan's middle lies past the ground truth.
+    if (!core::GroundTruthBodyVelocityAt(seq.ground_truth(), mid_us, {}, &v_gt)) return;
+    out.push_back({(r.v_mps - v_gt.head<2>()).norm(), v_gt.head<2>().norm()});
+  });
+  solvers::RunSequence(seq, &dro, {});
+  return out;
+}
+
+double LargestError(const std::vector<ScanError>& e, size_t from) {
+  double m = 0.0;
+  for (size_t i = from; i < e.size(); ++i) m = std::max(m, e[i].error_mps);
+  return m;
+}
+
+// The car leaves rest 4.5 s in (t = 318 s of the real trajectory, seed 8 as in docs/results.md)
+// between smooth facades: the Doppler term's pixels at the window's near edge, where the simulated
+// noise floor is bright and moves with neither chirp, used to hold dro-gd at v = 0 for 10 s of
+// driving (edge margin 0, checked below so that the case keeps its meaning). The estimate must
+// follow the car within two scans of it leaving rest. The bound is 0.4 m/s: while the car
+// accelerates from 1 to 3 m/s the lateral estimate wanders by up to 0.2 m/s (issue #16 asks 0.3).
+TEST(SimulatedDro, UrbanStartFromRestFollowsTheCar) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  const core::Sequence seq = SimulateReal(tmp, traj.string(), "urban", 318.0, 10.0, 8, 299.7);
+  const std::vector<ScanError> e = DroGdErrors(seq, solvers::DroConfig().doppler.edge_margin_m);
+  ASSERT_GT(e.size(), 36u);
+  size_t leaves = 0;
+  while (leaves < e.size() && e[leaves].speed_mps < 0.2) ++leaves;
+  ASSERT_GT(leaves, 2u) << "the car must start at rest";
+  ASSERT_GT(e.back().speed_mps, 2.0) << "and leave it";
+  EXPECT_LT(LargestError(e, 0), 0.4);
+  EXPECT_GT(LargestError(DroGdErrors(seq, 0.0), leaves + 2), 1.0) << "the scene is no longer hard";
+}
+
+// At speed (9.7 m/s) over a bridge deck: the deck's ground is the brightest return, at the
+// window's near edge, and with no margin it held every scan at exactly 0 m/s.
+TEST(SimulatedDro, SkywayAtSpeed) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  const core::Sequence seq = SimulateReal(tmp, traj.string(), "skyway", 400.0, 4.0, 5, 299.7);
+  const std::vector<ScanError> e = DroGdErrors(seq, solvers::DroConfig().doppler.edge_margin_m);
+  ASSERT_GT(e.size(), 12u);
+  ASSERT_GT(e.front().speed_mps, 9.0);
+  EXPECT_LT(LargestError(e, 0), 0.4);
 }
 
 }  // namespace

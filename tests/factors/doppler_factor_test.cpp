@@ -31,13 +31,15 @@ core::PreprocessedScan SyntheticPreprocessed(const Eigen::Vector2d& v, bool firs
 double BruteForceScore(const core::PreprocessedScan& s, const Eigen::Vector2d& v, int power,
                        RangeInterpolation interpolation) {
   const double k = 2.0 * s.beta_s / s.resolution_m;
-  const int b_lo =
-      std::max(s.bin_begin, static_cast<int>(std::ceil((4.0 - s.range_offset_m) / s.resolution_m)));
+  const int margin =
+      static_cast<int>(std::ceil(DopplerFactorConfig().edge_margin_m / s.resolution_m));
+  const int b_lo = std::max(s.bin_begin + margin,
+                            static_cast<int>(std::ceil((4.0 - s.range_offset_m) / s.resolution_m)));
   double score = 0.0;
   for (int i = 0; i < s.down.rows(); ++i) {
     const double a = s.azimuths_rad[i];
     const double shift = k * (std::cos(a) * v.x() + std::sin(a) * v.y());
-    for (int b = b_lo; b < s.bin_end; ++b) {
+    for (int b = b_lo; b < s.bin_end - margin; ++b) {
       const double psi = s.down(i, b);
       if (psi == 0.0) continue;
       const double x = b - shift;
@@ -228,6 +230,42 @@ TEST(DopplerFactor, RangeLimitsAndBias) {
   const DopplerFactor f(s);
   EXPECT_NEAR(fb.Score(Eigen::Vector2d(5.0, -0.3)), f.Score(Eigen::Vector2d(5.0, 0.0)), 1e-9);
   EXPECT_NEAR(fb.Score(Eigen::Vector2d(1.5, -0.15)), f.Score(Eigen::Vector2d(1.5, 0.0)), 1e-9);
+}
+
+// A bright band against the window's near edge that does not move with the chirps (the simulated
+// receiver's near-range noise floor; on the road, leakage and close clutter): below the window the
+// up image is 0, so with no margin every shift loses that band's pairs, and the score peaks at
+// v = 0 whatever the speed. The default margin leaves the band out and keeps the true speed.
+TEST(DopplerFactor, ABrightNearEdgeDoesNotHoldTheScoreAtZero) {
+  core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(10.0, 0.0));
+  const int band = static_cast<int>(2.0 / s.resolution_m);
+  for (int i = 0; i < s.up.rows(); ++i) {
+    for (int b = s.bin_begin; b < s.bin_begin + band; ++b) {
+      const float level = 1.0f - 0.5f * static_cast<float>(b - s.bin_begin) / band;
+      s.up(i, b) = std::max(s.up(i, b), level);
+      s.down(i, b) = std::max(s.down(i, b), level);
+    }
+  }
+  s.up_spans.Clear();  // written outside what Preprocess recorded
+  s.down_spans.Clear();
+  auto best_vx = [&](const DopplerFactor& f) {
+    double best = 0.0, best_score = -1.0;
+    for (double vx = -5.0; vx <= 25.0; vx += 0.25) {
+      const double score = f.Score(Eigen::Vector2d(vx, 0.0));
+      if (score > best_score) {
+        best_score = score;
+        best = vx;
+      }
+    }
+    return best;
+  };
+  DopplerFactorConfig none;
+  none.edge_margin_m = 0.0;
+  EXPECT_NEAR(best_vx(DopplerFactor(s, none)), 0.0, 0.3);  // the failure the margin prevents
+  EXPECT_NEAR(best_vx(DopplerFactor(s)), 10.0, 0.3);
+  DopplerFactorConfig negative;
+  negative.edge_margin_m = -1.0;
+  EXPECT_THROW(DopplerFactor(s, negative), std::invalid_argument);
 }
 
 TEST(DopplerFactor, RejectsScansWithoutChirps) {
