@@ -115,11 +115,13 @@ int RunDro() {
   std::ostringstream log;
   solvers::StageTimes total;
   int degraded = 0;
+  std::vector<double> conditioning;  // per scan, where computed
+  int degenerate = 0;
   core::Pose2 T_world_0;
   log << "# threedro run " << seq.name() << "\n# " << config_line
       << "\n# scan_us,vx_mps,vy_mps,yaw_rate_radps,iterations,"
       << "evaluations,final_cost,degraded,direct_pixels,doppler_pixels,"
-      << "preprocess_s,setup_s,solve_s,map_s,termination\n";
+      << "preprocess_s,setup_s,solve_s,map_s,termination,scene_conditioning,degenerate\n";
   for (const std::string& line : radar_lines) log << "# " << line << "\n";
   dro.SetCallback([&](const solvers::ScanResult& r) {
     if (velocities.empty()) {
@@ -130,6 +132,8 @@ int RunDro() {
     if (poses.empty()) T_world_0 = r.T_world_stamp;
     poses.push_back(solvers::Se2PoseOf(r, T_world_0));
     degraded += r.degraded ? 1 : 0;
+    degenerate += r.degenerate ? 1 : 0;
+    if (std::isfinite(r.scene_conditioning)) conditioning.push_back(r.scene_conditioning);
     total.preprocess_s += r.times.preprocess_s;
     total.setup_s += r.times.setup_s;
     total.solve_s += r.times.solve_s;
@@ -138,7 +142,8 @@ int RunDro() {
         << r.solve.iterations << "," << r.solve.evaluations << "," << r.solve.final_cost << ","
         << r.degraded << "," << r.num_direct_pixels << "," << r.num_doppler_pixels << ","
         << r.times.preprocess_s << "," << r.times.setup_s << "," << r.times.solve_s << ","
-        << r.times.map_s << ",\"" << r.solve.termination << "\"\n";
+        << r.times.map_s << ",\"" << r.solve.termination << "\"," << r.scene_conditioning << ","
+        << r.degenerate << "\n";
     if (display) show(r);
   });
 
@@ -194,6 +199,20 @@ int RunDro() {
   if (!seq.ground_truth_error().empty()) {
     log << "# ground truth not used, no evaluation: " << seq.ground_truth_error() << "\n";
   }
+  const std::string quality =
+      solvers::ScanQualityMarkdown(velocities.size(), degraded, degenerate, conditioning,
+                                   config.degenerate_below, dro.mode() == solvers::DroMode::kDroGD);
+  log << "# degenerate " << degenerate << " (scene_conditioning < " << config.degenerate_below
+      << ")\n";
+  if (degenerate > 0) {
+    std::cerr << "warning: " << seq.name() << ": " << degenerate << " of " << velocities.size()
+              << " scans degenerate (their structure barely fixes the speed along the travel: "
+              << "scene_conditioning < " << config.degenerate_below << ")"
+              << (dro.mode() == solvers::DroMode::kDroGD
+                      ? "; the Doppler term measures it there"
+                      : "; without the Doppler term their speed along the travel is not observed")
+              << "\n";
+  }
   const fs::path out(FLAGS_out);
   // The SE(3) stage computes both variants before writing either, and runs before DRO's outputs
   // are written, so an error in it leaves no output behind. Without a gyro there is no SE(3).
@@ -231,10 +250,11 @@ int RunDro() {
     const std::vector<solvers::RunSummary> runs = {solvers::EvaluateRun(in)};
     // As WriteRunReport, with the faults section (if any) appended to report.md.
     core::WriteFileAtomic((out / "metrics.csv").string(), solvers::MetricsCsv(runs));
-    core::WriteFileAtomic(
-        (out / "report.md").string(),
-        solvers::RunReportMarkdown(runs) + solvers::FaultsMarkdown(faults, run.skipped, imu_gaps) +
-            "\n## Configuration\n\n" + config_line + " (the whole of it: config.yaml)\n");
+    core::WriteFileAtomic((out / "report.md").string(),
+                          solvers::RunReportMarkdown(runs) + quality +
+                              solvers::FaultsMarkdown(faults, run.skipped, imu_gaps) +
+                              "\n## Configuration\n\n" + config_line +
+                              " (the whole of it: config.yaml)\n");
   } else {
     // A report of an earlier run in the same folder would claim an evaluation this one lacks.
     for (const char* stale : {"report.md", "metrics.csv"}) {
@@ -258,9 +278,9 @@ int RunDro() {
               << "\n";
   }
   std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
-            << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, "
-            << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> " << out.string()
-            << "\n";
+            << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, " << degenerate
+            << " degenerate, " << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> "
+            << out.string() << "\n";
   return 0;
 }
 

@@ -37,6 +37,10 @@ struct DroConfig {
   // gyro yaw rate differs from the mean so far by more than this restarts it (creeping, turning).
   double gyro_bias_max_spread_radps = 5e-5;
   double doppler_weight = 1.0;  // weight of the Doppler score beside the direct score
+  // estimation: degenerate_below (threedro): a scan whose structure fixes the motion along the
+  // travel less than this fraction as well as across it is flagged degenerate
+  // (ScanResult::scene_conditioning; 0 disables the figure and the flag).
+  double degenerate_below = 0.45;
   // Seed of the first scan (e.g. a known start speed); the later scans start from the previous.
   Eigen::Vector2d initial_velocity_mps = Eigen::Vector2d::Zero();
   // Preprocessing (gp:, radar:, doppler:) and the Doppler factor.

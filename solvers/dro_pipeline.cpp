@@ -8,6 +8,7 @@
 #include "factors/doppler_factor.hpp"
 #include "factors/losses.hpp"
 #include "solvers/doppler_velocity.hpp"
+#include "solvers/scene_conditioning.hpp"
 
 namespace threedro::solvers {
 namespace {
@@ -298,6 +299,7 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
 
     // Guards: an implausible change of speed (or yaw rate without gyro) marks a degraded solve,
     // re-run from the seed with the reference's outlier weights (taken at the seed, then fixed).
+    std::vector<double> outlier_weights;  // in.weights points here after a re-solve
     if (allow_guards && in.pixels != nullptr) {
       const double dt =
           core::UsToS(s->pre.azimuth_times_us.back() - s->pre.azimuth_times_us.front());
@@ -306,9 +308,8 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
       if (three && std::abs(s->x(2)) > MaxYawRate(speed)) bad = true;
       if (bad) {
         s->result.degraded = true;
-        const std::vector<double> w =
-            factors::OutlierWeights(*in.pixels, in.map, x0.data(), in.vy_bias_mps);
-        in.weights = &w;
+        outlier_weights = factors::OutlierWeights(*in.pixels, in.map, x0.data(), in.vy_bias_mps);
+        in.weights = &outlier_weights;
         double xr[3] = {x0(0), x0(1), three ? x0(2) : 0.0};
         const SolveReport again =
             SolveVelocity(factors::MakeObjective(config_.loss, in), xr, config_.solver);
@@ -322,6 +323,13 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
       if (three && prev_ && std::abs(s->x(2)) > MaxYawRate(s->x.head<2>().norm())) {
         s->x(2) = prev_->x(2);  // as the reference: keep the previous yaw rate
       }
+    }
+    if (config_.degenerate_below > 0.0 && s->pixels) {
+      const Eigen::Vector2d v = s->x.head<2>();
+      const Eigen::Vector2d along =
+          v.norm() > 0.5 ? Eigen::Vector2d(v.normalized()) : Eigen::Vector2d(1.0, 0.0);  // forward
+      s->result.scene_conditioning = SceneConditioning(*s->pixels, along);
+      s->result.degenerate = s->result.scene_conditioning < config_.degenerate_below;
     }
   }
   s->result.times.solve_s += Seconds(t);

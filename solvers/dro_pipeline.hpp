@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -56,9 +57,15 @@ struct ScanResult {
   std::vector<core::YawRateSample> yaw_rates;
   double gyro_bias_radps = 0.0;
   SolveReport solve;
-  bool degraded = false;   // the acceleration (or yaw-rate) guard fired; re-solved with weights
-  bool zero_init = false;  // the seed was below zero_init_below and started from rest
-  bool registered = true;  // false for a scan with nothing to register against
+  bool degraded = false;  // the acceleration (or yaw-rate) guard fired; re-solved with weights
+  // How well the scan's own structure fixes the motion along the direction of travel (forward
+  // below 0.5 m/s) against across it (solvers/scene_conditioning.hpp): near 0 the direct term
+  // cannot see the speed (a straight tunnel, parallel railings). NaN without a direct term or
+  // with estimation: degenerate_below 0.
+  double scene_conditioning = std::numeric_limits<double>::quiet_NaN();
+  bool degenerate = false;  // scene_conditioning < degenerate_below
+  bool zero_init = false;   // the seed was below zero_init_below and started from rest
+  bool registered = true;   // false for a scan with nothing to register against
   int num_direct_pixels = 0;
   int num_doppler_pixels = 0;
   StageTimes times;

@@ -356,4 +356,40 @@ std::string ComparisonReport(const std::vector<MetricsRow>& rows, const std::str
   return md.str();
 }
 
+std::string ScanQualityMarkdown(size_t num_scans, int degraded, int degenerate,
+                                std::vector<double> conditioning, double degenerate_below,
+                                bool has_doppler_term) {
+  if (num_scans == 0) return "";
+  std::ostringstream o;
+  o << "\n## Scan quality\n\n"
+    << "- degraded (acceleration or yaw-rate guard fired, re-solved with outlier weights): "
+    << degraded << " of " << num_scans << " scans\n";
+  if (conditioning.empty()) {
+    o << "- scene conditioning: not computed (no direct term, or estimation: degenerate_below 0)\n";
+    return o.str();
+  }
+  std::sort(conditioning.begin(), conditioning.end());
+  auto fmt = [](double v) {
+    std::ostringstream f;
+    f << std::setprecision(3) << v;
+    return f.str();
+  };
+  auto at = [&](double q) {
+    return conditioning[static_cast<size_t>(q * static_cast<double>(conditioning.size() - 1))];
+  };
+  o << "- scene conditioning (along / across the travel; ~1 for point scatterers, low where the "
+       "structure runs along the road): min "
+    << fmt(at(0.0)) << ", median " << fmt(at(0.5)) << ", max " << fmt(at(1.0)) << "\n"
+    << "- degenerate (conditioning < " << fmt(degenerate_below) << "): " << degenerate << " of "
+    << num_scans << " scans";
+  if (degenerate > 0) {
+    o << (has_doppler_term
+              ? "; the Doppler term measures their speed along the travel"
+              : "; without a Doppler term their speed along the travel is not observed (use "
+                "dro-gd on a Doppler radar)");
+  }
+  o << "\n";
+  return o.str();
+}
+
 }  // namespace threedro::solvers

@@ -85,4 +85,11 @@ std::vector<MetricsRow> ReadMetricsCsv(const std::string& path);
 std::string ComparisonReport(const std::vector<MetricsRow>& rows, const std::string& reference_dir,
                              std::string* csv);
 
+// report.md's "Scan quality" section: how many scans the guards re-solved (degraded) and how
+// many were degenerate (ScanResult::degenerate), with the distribution of the conditioning figure
+// and what the mode does about it. Empty without scans.
+std::string ScanQualityMarkdown(size_t num_scans, int degraded, int degenerate,
+                                std::vector<double> conditioning, double degenerate_below,
+                                bool has_doppler_term);
+
 }  // namespace threedro::solvers

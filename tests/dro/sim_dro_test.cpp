@@ -24,6 +24,7 @@ struct Errors {
   double v_rmse_mps = 0.0;
   double drift_pct = 0.0;
   double path_m = 0.0;
+  int degenerate = 0;  // scans flagged degenerate
 };
 
 Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
@@ -44,6 +45,7 @@ Errors RunMode(const core::Sequence& seq, solvers::DroMode mode) {
   EXPECT_TRUE(gt0.has_value());
   Eigen::Vector3d prev_p = gt0->p_enu_m;
   for (const auto& r : res) {
+    e.degenerate += r.degenerate ? 1 : 0;
     const auto gt = seq.GroundTruthAt(r.stamp_us);
     if (!gt) continue;
     e.path_m += (gt->p_enu_m - prev_p).norm();
@@ -91,6 +93,7 @@ TEST(SimulatedDro, SuburbsShort) {
     EXPECT_GT(e.path_m, 50.0);
     EXPECT_LT(e.v_rmse_mps, 0.3) << solvers::DroModeName(m);
     EXPECT_LT(e.drift_pct, 2.0) << solvers::DroModeName(m);
+    EXPECT_EQ(e.degenerate, 0) << solvers::DroModeName(m);  // point scatterers in every direction
   }
 }
 
@@ -111,6 +114,9 @@ TEST(SimulatedDro, StraightTunnelNeedsDoppler) {
   EXPECT_LT(gd.v_rmse_mps, 0.4);
   EXPECT_LT(gd.drift_pct, 3.0);
   EXPECT_GT(g.v_rmse_mps, 3.0);  // degenerate: the scene, not the estimator, decides this
+  // ... and the run says so, in both modes (the figure is the scene's, not the estimate's).
+  EXPECT_GT(g.degenerate, 30);
+  EXPECT_GT(gd.degenerate, 30);
 }
 
 // A run that begins at speed (t = 800 s: 12.0 -> 13.3 m/s) in `freeway`. From rest, the Doppler
