@@ -40,7 +40,7 @@ struct DroConfig {
   // estimation: degenerate_below (threedro): a scan whose structure fixes the motion along the
   // travel less than this fraction as well as across it is flagged degenerate
   // (ScanResult::scene_conditioning; 0 disables the figure and the flag).
-  double degenerate_below = 0.45;
+  double degenerate_below = 0.3;
   // Seed of the first scan (e.g. a known start speed); the later scans start from the previous.
   Eigen::Vector2d initial_velocity_mps = Eigen::Vector2d::Zero();
   // Preprocessing (gp:, radar:, doppler:) and the Doppler factor.

@@ -8,14 +8,17 @@
 namespace threedro::solvers {
 namespace {
 
-// Pixels from points (one row per point's azimuth, as MakeDirectPixels lays them out).
+// Pixels from points, each point seen in two neighbouring rows along its azimuth as a beam a
+// few rows wide sees it (MakeDirectPixels' layout: rows of pixels).
 factors::DirectPixels PixelsOf(const std::vector<Eigen::Vector2d>& points) {
   factors::DirectPixels px;
   for (const Eigen::Vector2d& p : points) {
-    px.row_begin.push_back(px.num_pixels());
-    px.u.push_back(p.normalized());
-    px.range_m.push_back(p.norm());
-    px.psi.push_back(1.0);
+    for (int copy = 0; copy < 2; ++copy) {
+      px.row_begin.push_back(px.num_pixels());
+      px.u.push_back(p.normalized());
+      px.range_m.push_back(p.norm());
+      px.psi.push_back(1.0);
+    }
   }
   px.row_begin.push_back(px.num_pixels());
   return px;
