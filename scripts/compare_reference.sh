@@ -33,6 +33,11 @@
 # Compatibility steps, applied to a scratch copy of DRO_SRC at run time (never to DRO_SRC):
 # - torch 1.13 (Debian 12) indexes only with int64 tensors: `.int()` casts become `.long()`;
 # - the seed above, read from DRO_SEED_V, is set as the estimator's initial state.
+# The reference reads the sequence through a view whose imu/dmu_imu.csv has wz replaced by the rate
+# about the radar's z (down) axis from the calibration: the reference takes wz as that rate and reads
+# no calibration, and the simulator mounts its DMU z up, which fed it the yaw with the wrong sign
+# (its SE(2) drift read 22 %, its trajectory mirrored). Its doppler: max_range is capped at the
+# scans' last bin (it fails on shorter scans).
 # The reference runs with display and verbose output off, one thread, under nice. Its lateral
 # Doppler bias prior (0.11 m/s, the real radar's) and its online estimate are off, as threedro's
 # is, because the simulated radar has none.
@@ -47,7 +52,7 @@ modes="${REF_MODES:-gd}"
 tmode="${THREEDRO_MODE:-dro-gd}"
 seed_mode="${REF_SEED:-auto}"
 cache="${CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/threedro/reference}"
-patch_version="long-index-1;seed-1"
+patch_version="long-index-1;seed-1;radar-yaw-dmu-1;range-cap-1"
 
 die() {
   echo "compare_reference: $*" >&2
@@ -68,7 +73,7 @@ fi
 [[ -x "$bin" ]] || missing+=("$bin not built (cmake --build $build --target threedro)")
 [[ -x "$py" ]] || missing+=("$py not found (set PYTHON)")
 for s in "$@"; do
-  for f in radar applanix/radar_poses.csv imu/dmu_imu.csv; do
+  for f in radar applanix/radar_poses.csv imu/dmu_imu.csv calib/T_radar_lidar.txt calib/T_applanix_lidar.txt calib/T_applanix_dmu.txt; do
     [[ -e "$s/$f" ]] || missing+=("$s/$f not found (not a Boreas-RT sequence)")
   done
 done
@@ -128,7 +133,7 @@ cpu_seconds() {
 
 # Renders the reference's config for one sequence and mode to stdout.
 render_config() {
-  "$py" - "$DRO_SRC/config_dro_$1.yaml" "$2" <<'EOF'
+  "$py" - "$DRO_SRC/config_dro_$1.yaml" "$2" "$3" <<'EOF'
 import sys, yaml
 with open(sys.argv[1]) as f:
     c = yaml.safe_load(f)
@@ -136,6 +141,13 @@ c["data"]["multi_sequence"] = False
 c["data"]["data_path"] = sys.argv[2]
 c["log"].update(display=False, verbose=False, save_images=False)
 c["estimation"]["vy_bias_prior"] = 0.0
+# The reference sizes its Doppler arrays from doppler: max_range and fails on scans that end
+# before it: cap it at the scan's last bin (less the GP's 4 bins).
+import glob, cv2
+pngs = sorted(glob.glob(sys.argv[3] + "/radar/*.png"))
+if pngs:
+    bins = cv2.imread(pngs[0], cv2.IMREAD_GRAYSCALE).shape[1] - 11
+    c["doppler"]["max_range"] = min(float(c["doppler"]["max_range"]), (bins - 5) * 0.04381)
 c["estimation"]["estimate_doppler_vy_bias"] = False
 print(yaml.safe_dump(c, sort_keys=True), end="")
 EOF
@@ -156,7 +168,17 @@ run_reference() {
   grep -q "DRO_SEED_V" "$scratch/gp_doppler.py" ||
     die "$DRO_SRC/gp_doppler.py: no 'self.state_init = self.motion_model.getInitialState()' line to seed"
   [[ $seq != *"'"* ]] || die "$seq: a path with a quote cannot go into the reference's config"
-  sed "s|'@DATA_PATH@'|'$seq'|" "$dir.config.yaml" > "$scratch/config.yaml"
+  # The reference sees the sequence through a view whose DMU file has wz as the rate about the
+  # radar's z (down) axis (reference_io.py radar-yaw-dmu); the rest are links to the sequence.
+  local view="$scratch/data/$name"
+  mkdir -p "$view/imu"
+  for f in "$seq"/*; do
+    [[ $(basename "$f") == imu ]] || ln -s "$f" "$view/$(basename "$f")"
+  done
+  "$py" "$helper" radar-yaw-dmu "$seq" "$view/imu/dmu_imu.csv" ||
+    die "$seq: cannot give the reference its yaw rate (see above)"
+  [[ $view != *"'"* ]] || die "$view: a path with a quote cannot go into the reference's config"
+  sed "s|'@DATA_PATH@'|'$view'|" "$dir.config.yaml" > "$scratch/config.yaml"
   echo "compare_reference: reference $mode on $name ($(ls "$seq/radar" | wc -l) scans; log $dir.log)" >&2
   t0="$(date +%s.%N)"
   status=0
@@ -202,7 +224,7 @@ for seq in "$@"; do
   case_no=$((case_no + 1))
   cw="$work/$case_no"
   gt_root="$(dirname "$seq")"
-  data_hash="$(cd "$seq" && sha256sum radar/*.png imu/dmu_imu.csv | sha256sum | cut -c1-16)"
+  data_hash="$(cd "$seq" && sha256sum radar/*.png imu/dmu_imu.csv calib/*.txt | sha256sum | cut -c1-16)"
   seed=""
   note=""
   if [[ $seed_mode == auto ]]; then
@@ -230,7 +252,7 @@ for seq in "$@"; do
   for mode in $modes; do
     mkdir -p "$cache"
     # The sequence's path is filled in at run time: the key is the data's, not its location's.
-    cfg="$(render_config "$mode" "@DATA_PATH@")" ||
+    cfg="$(render_config "$mode" "@DATA_PATH@" "$seq")" ||
       die "cannot render $DRO_SRC/config_dro_$mode.yaml (does $py have yaml?)"
     key="$( { echo "$data_hash $ref_hash $patch_version seed=$seed"; echo "$cfg"; } | sha256sum | cut -c1-24)"
     dir="$cache/$key"

@@ -9,6 +9,11 @@ where the reference's own dependencies are absent.
       OUT_DIR/odometry_se2/<seq>.txt (t_us + the upper 3x4 of T_k_0)
   reference_io.py seed SEQ        the first scan's ground-truth planar body velocity "vx,vy"
   reference_io.py table RESULTS   the Markdown table of a results file (see cmd_table)
+  reference_io.py radar-yaw-dmu SEQ OUT_CSV
+      SEQ/imu/dmu_imu.csv with wz replaced by the rate about the radar's z (down) axis,
+      C_radar_dmu.row(2) w_dmu, C_radar_dmu from calib (T_radar_lidar inv(T_applanix_lidar)
+      T_applanix_dmu): the reference takes wz as that rate (as the real DMU's mount gives it)
+      and reads no calibration, so a sequence whose DMU is mounted otherwise needs this
 
 The reference writes one velocity row per scan with the scan's time in seconds and its first and
 last azimuth times, and one pose row per scan stamped with the azimuth time closest to the scan
@@ -241,6 +246,57 @@ def cmd_table(results):
     print("\n".join(out))
 
 
+def read_transform(path):
+    """A 4x4 calib/*.txt matrix (whitespace separated) as a list of rows."""
+    try:
+        with open(path) as f:
+            rows = [[float(x) for x in line.split()] for line in f if line.strip()]
+    except ValueError:
+        raise InputError(path + ": a field is not a number")
+    if len(rows) != 4 or any(len(r) != 4 for r in rows):
+        raise InputError(path + ": not a 4x4 matrix")
+    return rows
+
+
+def rotation_inverse(m):
+    """The rotation block of an inverted rigid transform: its transpose."""
+    return [[m[c][r] for c in range(3)] for r in range(3)]
+
+
+def matmul3(a, b):
+    return [[sum(a[r][k] * b[k][c] for k in range(3)) for c in range(3)] for r in range(3)]
+
+
+def cmd_radar_yaw_dmu(seq, out_csv):
+    calib = os.path.join(seq, "calib")
+    T_radar_lidar = read_transform(os.path.join(calib, "T_radar_lidar.txt"))
+    T_applanix_lidar = read_transform(os.path.join(calib, "T_applanix_lidar.txt"))
+    T_applanix_dmu = read_transform(os.path.join(calib, "T_applanix_dmu.txt"))
+    C = matmul3(matmul3([r[:3] for r in T_radar_lidar[:3]],
+                        rotation_inverse(T_applanix_lidar)), [r[:3] for r in T_applanix_dmu[:3]])
+    z = C[2]
+    src = os.path.join(seq, "imu", "dmu_imu.csv")
+    out = []
+    with open(src) as f:
+        lines = f.read().splitlines()
+    if not lines:
+        raise InputError(src + ": empty")
+    out.append(lines[0])
+    for k, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        fields = line.split(",")
+        if len(fields) < 7:
+            raise InputError("%s:%d: %d fields, expected 7" % (src, k, len(fields)))
+        try:
+            w = [float(x) for x in fields[1:4]]
+        except ValueError:
+            raise InputError("%s:%d: a gyro field is not a number" % (src, k))
+        fields[3] = "%.17g" % (z[0] * w[0] + z[1] * w[1] + z[2] * w[2])
+        out.append(",".join(fields))
+    write_atomic(out_csv, "\n".join(out) + "\n")
+
+
 def main(argv):
     try:
         if len(argv) == 6 and argv[1] == "convert":
@@ -249,6 +305,8 @@ def main(argv):
             cmd_seed(argv[2])
         elif len(argv) == 3 and argv[1] == "table":
             cmd_table(argv[2])
+        elif len(argv) == 4 and argv[1] == "radar-yaw-dmu":
+            cmd_radar_yaw_dmu(argv[2], argv[3])
         else:
             sys.stderr.write(__doc__)
             return 2
