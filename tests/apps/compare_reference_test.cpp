@@ -170,6 +170,43 @@ TEST_F(CompareReference, SeedIsTheFirstScansGroundTruthBodyVelocity) {
   EXPECT_NEAR(vy, gt[0].v_sensor_mps().y(), 1e-5);
 }
 
+// The reference takes the DMU's wz as the rate about the radar's z (down) axis: the view the
+// harness gives it holds C_radar_dmu.row(2) w_dmu there, from the sequence's calibration, and the
+// other columns unchanged. A DMU mounted z up (the simulator's) gets its wz negated.
+TEST_F(CompareReference, DmuViewHoldsTheRadarZRate) {
+  testing::TempDir tmp;
+  const fs::path seq = tmp.path() / kName;
+  fs::create_directories(seq / "calib");
+  fs::create_directories(seq / "imu");
+  const std::string identity = "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  std::ofstream(seq / "calib" / "T_radar_lidar.txt") << identity;
+  std::ofstream(seq / "calib" / "T_applanix_lidar.txt") << identity;
+  // DMU x = radar x, DMU y = -radar y, DMU z = -radar z (z up).
+  std::ofstream(seq / "calib" / "T_applanix_dmu.txt") << "1 0 0 0.5\n0 -1 0 0\n0 0 -1 0\n0 0 0 1\n";
+  std::ofstream(seq / "imu" / "dmu_imu.csv")
+      << "time,wx,wy,wz,ax,ay,az\n1000,0.1,0.2,0.3,1,2,9.8\n2000,0,0,-0.25,1,2,9.8\n";
+  const fs::path out = tmp.path() / "view.csv";
+  auto r = testing::RunShell(Helper() + " radar-yaw-dmu " + Q(seq) + " " + Q(out), tmp.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream f(out);
+  std::string header, a, b;
+  std::getline(f, header);
+  std::getline(f, a);
+  std::getline(f, b);
+  EXPECT_EQ(header, "time,wx,wy,wz,ax,ay,az");
+  EXPECT_EQ(a, "1000,0.1,0.2,-0.29999999999999999,1,2,9.8");
+  EXPECT_EQ(b, "2000,0,0,0.25,1,2,9.8");
+  // A row that cannot be read is named.
+  std::ofstream(seq / "imu" / "dmu_imu.csv") << "time,wx,wy,wz,ax,ay,az\n1000,0.1,x,0.3,1,2,9.8\n";
+  r = testing::RunShell(Helper() + " radar-yaw-dmu " + Q(seq) + " " + Q(out), tmp.path());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("dmu_imu.csv:2: a gyro field is not a number"), std::string::npos) << r.err;
+  fs::remove(seq / "calib" / "T_applanix_dmu.txt");
+  r = testing::RunShell(Helper() + " radar-yaw-dmu " + Q(seq) + " " + Q(out), tmp.path());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("T_applanix_dmu.txt"), std::string::npos) << r.err;
+}
+
 TEST_F(CompareReference, HarnessSaysWhatIsMissing) {
   testing::TempDir tmp;
   const std::string script =
