@@ -296,6 +296,25 @@ void DroPipeline::Solve(Scan* s, const Eigen::Vector3d& x_init, bool allow_guard
     double x[3] = {x0(0), x0(1), three ? x0(2) : 0.0};
     s->result.solve = SolveVelocity(factors::MakeObjective(config_.loss, in), x, config_.solver);
     s->x = Eigen::Vector3d(x[0], x[1], three ? x[2] : 0.0);
+    if (s->result.zero_init && in.pixels != nullptr) {
+      // A slow seed was zeroed to start from rest, and rest is a sticky start: every pixel sits on
+      // a kink of the linear interpolations there, so a solve from v = 0 ends at v = 0 (the car
+      // creeping off at 0.5 m/s read 0 for a scan). Solve from the seed too; the better score
+      // wins, and at rest that is v = 0.
+      double xs[3] = {x_init(0), x_init(1), three ? x_init(2) : 0.0};
+      const SolveReport from_seed =
+          SolveVelocity(factors::MakeObjective(config_.loss, in), xs, config_.solver);
+      const int iterations = s->result.solve.iterations + from_seed.iterations;
+      const int evaluations = s->result.solve.evaluations + from_seed.evaluations;
+      if (from_seed.final_cost < s->result.solve.final_cost) {
+        s->result.solve = from_seed;
+        s->result.solve.termination =
+            "from the seed (better than from rest); " + from_seed.termination;
+        s->x = Eigen::Vector3d(xs[0], xs[1], three ? xs[2] : 0.0);
+      }
+      s->result.solve.iterations = iterations;
+      s->result.solve.evaluations = evaluations;
+    }
 
     // Guards: an implausible change of speed (or yaw rate without gyro) marks a degraded solve,
     // re-run from the seed with the reference's outlier weights (taken at the seed, then fixed).

@@ -182,7 +182,8 @@ double LargestError(const std::vector<ScanError>& e, size_t from) {
 // The car leaves rest 4.5 s in (t = 318 s of the real trajectory, seed 8 as in docs/results.md)
 // between smooth facades: the Doppler term's pixels at the window's near edge, where the simulated
 // noise floor is bright and moves with neither chirp, used to hold dro-gd at v = 0 for 10 s of
-// driving (edge margin 0, checked below so that the case keeps its meaning). The estimate must
+// driving; with no margin it still lags by more than 0.5 m/s (checked below, so that the case
+// keeps its meaning). The estimate must
 // follow the car within two scans of it leaving rest. The bound is 0.4 m/s: while the car
 // accelerates from 1 to 3 m/s the lateral estimate wanders by up to 0.2 m/s (issue #16 asks 0.3).
 TEST(SimulatedDro, UrbanStartFromRestFollowsTheCar) {
@@ -197,7 +198,23 @@ TEST(SimulatedDro, UrbanStartFromRestFollowsTheCar) {
   ASSERT_GT(leaves, 2u) << "the car must start at rest";
   ASSERT_GT(e.back().speed_mps, 2.0) << "and leave it";
   EXPECT_LT(LargestError(e, 0), 0.4);
-  EXPECT_GT(LargestError(DroGdErrors(seq, 0.0), leaves + 2), 1.0) << "the scene is no longer hard";
+  EXPECT_GT(LargestError(DroGdErrors(seq, 0.0), leaves + 2), 0.5) << "the scene is no longer hard";
+}
+
+// The car creeps off at t = 323 s between tunnel walls (seed 3 as in docs/results.md). A scan
+// seeded below zero_init_below starts from rest, and a solve from v = 0 stays there (every pixel
+// sits on a kink of the linear interpolations): one scan read 0 at 0.50 m/s. Solving from the seed
+// too, the better score winning, keeps every scan within 0.3 m/s.
+TEST(SimulatedDro, TunnelStartFromRestHasNoStickyScan) {
+  const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
+  THREEDRO_REQUIRE_SHARED(traj);
+  testing::TempDir tmp;
+  const core::Sequence seq = SimulateReal(tmp, traj.string(), "tunnel", 315.0, 12.0, 3, 299.7);
+  const std::vector<ScanError> e = DroGdErrors(seq, solvers::DroConfig().doppler.edge_margin_m);
+  ASSERT_GT(e.size(), 44u);
+  ASSERT_LT(e.front().speed_mps, 0.05);
+  ASSERT_GT(e.back().speed_mps, 3.0);
+  EXPECT_LT(LargestError(e, 0), 0.3);
 }
 
 // At speed (9.7 m/s) over a bridge deck: the deck's ground is the brightest return, at the
