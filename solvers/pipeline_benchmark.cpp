@@ -17,6 +17,7 @@
 #include "core/eval/odometry_evaluation.hpp"
 #include "core/eval/velocity_metrics.hpp"
 #include "solvers/dro_pipeline.hpp"
+#include "solvers/pose_integrator.hpp"
 #include "solvers/sequence_runner.hpp"
 
 namespace threedro::solvers {
@@ -118,7 +119,9 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
   DroConfig config = options.dro;
   SetThreads(options.threads, &config);
   const bool has_gyro = seq.has_imu() && config.mode != DroMode::kDro;
-  const Eigen::Matrix3d C_radar_imu = seq.T_radar_imu().topLeftCorner<3, 3>();
+  // As run: a gyro without calibration is an error, not an identity rotation.
+  const Eigen::Matrix3d C_radar_imu =
+      has_gyro ? RadarImuRotation(seq) : Eigen::Matrix3d::Identity();
   DroPipeline dro(config, C_radar_imu, has_gyro, seq.name());
 
   std::vector<double> decode_s;

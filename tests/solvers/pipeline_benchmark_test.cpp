@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "core/error.hpp"
 #include "core/io/sequence.hpp"
 #include "core/sim/simulator.hpp"
 #include "test_support.hpp"
@@ -121,6 +123,26 @@ TEST_F(PipelineBenchmarkTest, HonoursTheScanLimit) {
   EXPECT_FALSE(r.se2.available);
   const nlohmann::json j = nlohmann::json::parse(solvers::PipelineBenchmarkJson(r));
   EXPECT_TRUE(j.at("velocity").at("rmse_mps").is_null());
+}
+
+// A gyro with no calibration to rotate it into the radar frame fails the bench as it fails run,
+// naming the folder, instead of running with an identity rotation.
+TEST_F(PipelineBenchmarkTest, AGyroWithoutCalibrationIsAnError) {
+  testing::TempDir tmp;
+  const std::filesystem::path copy = tmp.path() / "boreas-2025-01-01-00-00";
+  std::filesystem::copy(dir_, copy, std::filesystem::copy_options::recursive);
+  std::filesystem::remove_all(copy / "calib");
+  const core::Sequence seq = core::Sequence::Open(copy.string());
+  ASSERT_TRUE(seq.has_imu());
+  solvers::PipelineBenchmarkOptions opt;
+  opt.max_scans = 2;
+  try {
+    solvers::RunPipelineBenchmark(seq, opt);
+    FAIL() << "no error";
+  } catch (const core::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration missing"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("calib"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
