@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -179,6 +180,20 @@ double LargestError(const std::vector<ScanError>& e, size_t from) {
   return m;
 }
 
+// A case of the side-by-side harness (docs/results.md): `scene` driven by the shared real
+// trajectory from start_s, 299.7 m scans, and dro-gd's errors on it.
+struct HarnessCase {
+  HarnessCase(const std::string& traj, const std::string& scene, double start_s, double duration_s,
+              std::uint64_t seed)
+      : seq(SimulateReal(tmp, traj, scene, start_s, duration_s, seed, 299.7)) {}
+  std::vector<ScanError> Errors(
+      double edge_margin_m = solvers::DroConfig().doppler.edge_margin_m) const {
+    return DroGdErrors(seq, edge_margin_m);
+  }
+  testing::TempDir tmp;
+  core::Sequence seq;
+};
+
 // The car leaves rest 4.5 s in (t = 318 s of the real trajectory, seed 8 as in docs/results.md)
 // between smooth facades: the Doppler term's pixels at the window's near edge, where the simulated
 // noise floor is bright and moves with neither chirp, used to hold dro-gd at v = 0 for 10 s of
@@ -189,16 +204,15 @@ double LargestError(const std::vector<ScanError>& e, size_t from) {
 TEST(SimulatedDro, UrbanStartFromRestFollowsTheCar) {
   const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
   THREEDRO_REQUIRE_SHARED(traj);
-  testing::TempDir tmp;
-  const core::Sequence seq = SimulateReal(tmp, traj.string(), "urban", 318.0, 10.0, 8, 299.7);
-  const std::vector<ScanError> e = DroGdErrors(seq, solvers::DroConfig().doppler.edge_margin_m);
+  const HarnessCase c(traj.string(), "urban", 318.0, 10.0, 8);
+  const std::vector<ScanError> e = c.Errors();
   ASSERT_GT(e.size(), 36u);
   size_t leaves = 0;
   while (leaves < e.size() && e[leaves].speed_mps < 0.2) ++leaves;
   ASSERT_GT(leaves, 2u) << "the car must start at rest";
   ASSERT_GT(e.back().speed_mps, 2.0) << "and leave it";
   EXPECT_LT(LargestError(e, 0), 0.4);
-  EXPECT_GT(LargestError(DroGdErrors(seq, 0.0), leaves + 2), 0.5) << "the scene is no longer hard";
+  EXPECT_GT(LargestError(c.Errors(0.0), leaves + 2), 0.5) << "the scene is no longer hard";
 }
 
 // The car creeps off at t = 323 s between tunnel walls (seed 3 as in docs/results.md). A scan
@@ -208,9 +222,8 @@ TEST(SimulatedDro, UrbanStartFromRestFollowsTheCar) {
 TEST(SimulatedDro, TunnelStartFromRestHasNoStickyScan) {
   const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
   THREEDRO_REQUIRE_SHARED(traj);
-  testing::TempDir tmp;
-  const core::Sequence seq = SimulateReal(tmp, traj.string(), "tunnel", 315.0, 12.0, 3, 299.7);
-  const std::vector<ScanError> e = DroGdErrors(seq, solvers::DroConfig().doppler.edge_margin_m);
+  const HarnessCase c(traj.string(), "tunnel", 315.0, 12.0, 3);
+  const std::vector<ScanError> e = c.Errors();
   ASSERT_GT(e.size(), 44u);
   ASSERT_LT(e.front().speed_mps, 0.05);
   ASSERT_GT(e.back().speed_mps, 3.0);
@@ -222,9 +235,8 @@ TEST(SimulatedDro, TunnelStartFromRestHasNoStickyScan) {
 TEST(SimulatedDro, SkywayAtSpeed) {
   const auto traj = testing::SharedData("boreas-2021-09-02-11-42/applanix/radar_poses.csv");
   THREEDRO_REQUIRE_SHARED(traj);
-  testing::TempDir tmp;
-  const core::Sequence seq = SimulateReal(tmp, traj.string(), "skyway", 400.0, 4.0, 5, 299.7);
-  const std::vector<ScanError> e = DroGdErrors(seq, solvers::DroConfig().doppler.edge_margin_m);
+  const HarnessCase c(traj.string(), "skyway", 400.0, 4.0, 5);
+  const std::vector<ScanError> e = c.Errors();
   ASSERT_GT(e.size(), 12u);
   ASSERT_GT(e.front().speed_mps, 9.0);
   EXPECT_LT(LargestError(e, 0), 0.4);
