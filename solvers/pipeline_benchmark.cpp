@@ -54,7 +54,7 @@ KittiFigures Kitti(const std::vector<core::GroundTruthPose>& gt,
     const core::SequenceEvaluation e = core::EvaluateSequence(gt, pred, o, name);
     k.available = e.stats.num_segments > 0 && std::isfinite(e.stats.t_err_percent);
     k.t_err_percent = e.stats.t_err_percent;
-    k.r_err_deg_per_m = e.stats.r_err_deg_per_m;
+    k.r_err_deg_per_100m = e.stats.r_err_deg_per_m * 100.0;
     k.num_segments = e.stats.num_segments;
     if (!k.available) k.note = "no KITTI segment fits (sequence shorter than 100 m)";
   } catch (const core::DataError& e) {
@@ -68,7 +68,7 @@ nlohmann::ordered_json KittiJson(const KittiFigures& k) {
   nlohmann::ordered_json j;
   j["available"] = k.available;
   j["t_err_percent"] = k.available ? k.t_err_percent : NAN;
-  j["r_err_deg_per_m"] = k.available ? k.r_err_deg_per_m : NAN;
+  j["r_err_deg_per_100m"] = k.available ? k.r_err_deg_per_100m : NAN;
   j["num_segments"] = k.num_segments;
   j["note"] = k.note;
   return j;
@@ -287,7 +287,7 @@ std::string PipelineBenchmarkText(const PipelineBenchmarkResult& r) {
   for (const auto* k : {&r.se2, &r.se3}) {
     o << (k == &r.se2 ? "SE(2)" : "SE(3)") << " KITTI: ";
     if (k->available) {
-      o << k->t_err_percent << " %, " << k->r_err_deg_per_m << " deg/m (" << k->num_segments
+      o << k->t_err_percent << " %, " << k->r_err_deg_per_100m << " deg/100 m (" << k->num_segments
         << " segments)\n";
     } else {
       o << "n/a (" << k->note << ")\n";

@@ -43,7 +43,7 @@ struct StageTiming {
 struct KittiFigures {
   bool available = false;
   double t_err_percent = 0.0;
-  double r_err_deg_per_m = 0.0;
+  double r_err_deg_per_100m = 0.0;  // as metrics.csv and the paper tables
   int num_segments = 0;
   std::string note;  // why not available
 };

@@ -60,18 +60,19 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
                "projected onto the plane\n\n"
              : "se3: full ground truth of the sensor frame\n\n");
   os << Pad("sequence", w) << Pad("route", 12) << Pad("t / r", 16) << Pad("t [%]", 12)
-     << Pad("r [deg/m]", 12) << Pad("segments", 10) << Pad("rows", 7) << "dropped\n";
+     << Pad("r [deg/100m]", 14) << Pad("segments", 10) << Pad("rows", 7) << "dropped\n";
   for (const auto& s : report.sequences) {
     os << Pad(s.sequence, w) << Pad(s.route, 12)
        << Pad(PaperForm(s.stats.t_err_percent, s.stats.r_err_deg_per_m), 16)
-       << Pad(Fixed(s.stats.t_err_percent, 4), 12) << Pad(Fixed(s.stats.r_err_deg_per_m, 6), 12)
+       << Pad(Fixed(s.stats.t_err_percent, 4), 12)
+       << Pad(Fixed(s.stats.r_err_deg_per_m * 100.0, 4), 14)
        << Pad(std::to_string(s.stats.num_segments), 10) << Pad(std::to_string(s.num_matched), 7)
        << "prediction: " << s.pred_dropped.Describe()
        << "; ground truth: " << s.gt_unmatched.Describe() << "\n";
   }
   os << Pad("average", w) << Pad("", 12)
      << Pad(PaperForm(report.t_err_percent, report.r_err_deg_per_m), 16)
-     << Pad(Fixed(report.t_err_percent, 4), 12) << Pad(Fixed(report.r_err_deg_per_m, 6), 12)
+     << Pad(Fixed(report.t_err_percent, 4), 12) << Pad(Fixed(report.r_err_deg_per_m * 100.0, 4), 14)
      << "(mean over " << report.sequences.size()
      << (report.sequences.size() == 1 ? " sequence)\n" : " sequences)\n");
 
@@ -114,25 +115,26 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
 
 std::string EvaluationCsv(const EvaluationReport& report) {
   const std::string mode = ToString(report.mode);
-  std::string out = "sequence,mode,t_err_percent,r_err_deg_per_m,route\n";
+  std::string out = "sequence,mode,t_err_percent,r_err_deg_per_100m,route\n";
   for (const auto& s : report.sequences) {
     out += s.sequence + "," + mode + "," + Sci(s.stats.t_err_percent) + "," +
-           Sci(s.stats.r_err_deg_per_m) + "," + s.route + "\n";
+           Sci(s.stats.r_err_deg_per_m * 100.0) + "," + s.route + "\n";
   }
-  out += "average," + mode + "," + Sci(report.t_err_percent) + "," + Sci(report.r_err_deg_per_m) +
-         ",all\n";
+  out += "average," + mode + "," + Sci(report.t_err_percent) + "," +
+         Sci(report.r_err_deg_per_m * 100.0) + ",all\n";
   return out;
 }
 
 std::string RouteCsv(const EvaluationReport& report) {
   const std::string mode = ToString(report.mode);
-  std::string out = "route,mode,num_sequences,t_err_percent,r_err_deg_per_m\n";
+  std::string out = "route,mode,num_sequences,t_err_percent,r_err_deg_per_100m\n";
   for (const auto& r : report.routes) {
     out += r.route + "," + mode + "," + std::to_string(r.num_sequences) + "," +
-           Sci(r.t_err_percent) + "," + Sci(r.r_err_deg_per_m) + "\n";
+           Sci(r.t_err_percent) + "," + Sci(r.r_err_deg_per_m * 100.0) + "\n";
   }
   out += "average," + mode + "," + std::to_string(report.sequences.size()) + "," +
-         Sci(report.route_mean_t_err_percent) + "," + Sci(report.route_mean_r_err_deg_per_m) + "\n";
+         Sci(report.route_mean_t_err_percent) + "," +
+         Sci(report.route_mean_r_err_deg_per_m * 100.0) + "\n";
   return out;
 }
 

@@ -12,11 +12,12 @@ namespace threedro::core {
 // (when per_length) and per route.
 std::string FormatEvaluationTable(const EvaluationReport& report, bool per_length);
 
-// `sequence,mode,t_err_percent,r_err_deg_per_m,route`: one row per sequence and a final row
-// `average` (route column `all`). Rotation in deg/m as the devkit reports it; full precision.
+// `sequence,mode,t_err_percent,r_err_deg_per_100m,route`: one row per sequence and a final row
+// `average` (route column `all`). Rotation in deg/100 m, the unit of metrics.csv, report.md and
+// the paper tables (the devkit prints deg/m: divide by 100); full precision.
 std::string EvaluationCsv(const EvaluationReport& report);
 
-// `route,mode,num_sequences,t_err_percent,r_err_deg_per_m`: one row per route and a final row
+// `route,mode,num_sequences,t_err_percent,r_err_deg_per_100m`: one row per route and a final row
 // `average` (unweighted mean over routes).
 std::string RouteCsv(const EvaluationReport& report);
 

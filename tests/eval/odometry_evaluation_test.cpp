@@ -208,7 +208,7 @@ TEST_F(EvaluationOnDisk, EvaluatesEveryPredictionFile) {
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);
-  EXPECT_EQ(line, "sequence,mode,t_err_percent,r_err_deg_per_m,route");
+  EXPECT_EQ(line, "sequence,mode,t_err_percent,r_err_deg_per_100m,route");
   std::getline(lines, line);
   EXPECT_EQ(line.rfind("seq-a,se2,", 0), 0u) << line;
   EXPECT_EQ(line.substr(line.size() - 5), ",town");
@@ -217,8 +217,13 @@ TEST_F(EvaluationOnDisk, EvaluatesEveryPredictionFile) {
   std::getline(lines, line);
   EXPECT_EQ(line.rfind("average,se2,", 0), 0u) << line;
   // Full precision: the CSV value parses back to the report's number.
-  const double t_avg = std::stod(line.substr(12, line.find(',', 12) - 12));
+  const size_t t_end = line.find(',', 12);
+  const double t_avg = std::stod(line.substr(12, t_end - 12));
   EXPECT_NEAR(t_avg, rep.t_err_percent, 1e-12 * rep.t_err_percent);
+  // Rotation in deg/100 m, as metrics.csv and report.md.
+  ASSERT_GT(rep.r_err_deg_per_m, 0.0);
+  const double r_avg = std::stod(line.substr(t_end + 1, line.find(',', t_end + 1) - t_end - 1));
+  EXPECT_NEAR(r_avg, rep.r_err_deg_per_m * 100.0, 1e-12 * r_avg);
   EXPECT_FALSE(std::getline(lines, line));
 
   const std::string table = FormatEvaluationTable(rep, true);
@@ -227,7 +232,7 @@ TEST_F(EvaluationOnDisk, EvaluatesEveryPredictionFile) {
   EXPECT_NE(table.find("hills"), std::string::npos);
   const std::string route_csv = RouteCsv(rep);
   EXPECT_EQ(
-      route_csv.rfind("route,mode,num_sequences,t_err_percent,r_err_deg_per_m\nhills,se2,1,", 0),
+      route_csv.rfind("route,mode,num_sequences,t_err_percent,r_err_deg_per_100m\nhills,se2,1,", 0),
       0u)
       << route_csv;
 }
