@@ -52,7 +52,7 @@ for mode in $modes; do
   eval_txt="$("$bin" evaluate --pred "$out/odometry_se2" --gt "$work/gt" --mode se2 \
     --velocity "$out/velocities")"
   echo "$eval_txt" >&2
-  # KITTI: the 'average' row is "average  t / r  t[%]  r[deg/m] ..." (paper form first).
+  # KITTI: the 'average' row is "average  t / r  t[%]  r[deg/100m] ..." (paper form first).
   kitti="$(echo "$eval_txt" | awk '$1 == "average" { printf "%s | %s", $2, $4; exit }')"
   vel="$(echo "$eval_txt" | awk '$1 == "all" { printf "%.3f / %.3f | %+.3f / %+.3f", $2, $3, $5, $6; exit }')"
   degraded="$(grep -o 'degraded [0-9]*' "$log" | tail -n 1 | awk '{ print $2 }')"

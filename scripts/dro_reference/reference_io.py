@@ -166,10 +166,10 @@ def parse_evaluate(text, name):
         f = line.split()
         if not f:
             continue
-        # KITTI row: sequence, route, "t / r" (paper form), t [%], r [deg/m], segments, ...
+        # KITTI row: sequence, route, "t / r" (paper form), t [%], r [deg/100m], segments, ...
         if f[0] == name and len(f) >= 8 and f[3] == "/" and kitti is None:
             try:
-                kitti = (float(f[5]), float(f[6]) * 100.0)
+                kitti = (float(f[5]), float(f[6]))
             except ValueError:
                 pass
         if f[0] == name and len(f) >= 10:
