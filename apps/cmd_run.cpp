@@ -16,6 +16,7 @@
 #include "core/eval/route_table.hpp"
 #include "core/io/csv_io.hpp"
 #include "core/io/sequence.hpp"
+#include "solvers/bridged_scans.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
 #include "solvers/pose_integrator.hpp"
@@ -194,6 +195,15 @@ int RunDro() {
   if (!seq.ground_truth_error().empty()) {
     log << "# ground truth not used, no evaluation: " << seq.ground_truth_error() << "\n";
   }
+  // One row per radar frame in every output (the devkit pairs rows by index): each skipped scan
+  // gets a bridged row, flagged in the velocity log, the run log and report.md.
+  const size_t num_estimated = velocities.size();
+  if (!run.skipped.empty()) {
+    std::vector<core::Time_us> skipped_us;
+    for (const auto& k : run.skipped) skipped_us.push_back(k.stamp_us);
+    velocities = solvers::BridgeVelocityRecords(velocities, skipped_us);
+    poses = solvers::BridgeStampedPoses(poses, skipped_us);
+  }
   const fs::path out(FLAGS_out);
   // The SE(3) stage computes both variants before writing either, and runs before DRO's outputs
   // are written, so an error in it leaves no output behind. Without a gyro there is no SE(3).
@@ -205,7 +215,7 @@ int RunDro() {
     se3_us_per_scan =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_se3)
             .count() /
-        std::max<size_t>(1, velocities.size());
+        std::max<size_t>(1, num_estimated);
     log << "# SE(3) stage (both variants, incl. writing): " << se3_us_per_scan
         << " us/scan, vz model " << se3_config.vz.model << "\n";
   } else {
@@ -226,7 +236,7 @@ int RunDro() {
     in.velocities = velocities;
     in.velocities_with_vz = se3.velocities;
     in.vz_model = se3_config.vz.model;
-    in.timing.velocity_ms_per_scan = wall_s * 1e3 / std::max<size_t>(1, velocities.size());
+    in.timing.velocity_ms_per_scan = wall_s * 1e3 / std::max<size_t>(1, num_estimated);
     in.timing.integration_us_per_scan = se3_us_per_scan;
     const std::vector<solvers::RunSummary> runs = {solvers::EvaluateRun(in)};
     // As WriteRunReport, with the faults section (if any) appended to report.md.
@@ -249,7 +259,8 @@ int RunDro() {
               << " (applanix/radar_poses.csv): odometry written, no evaluation\n";
   }
   if (!run.skipped.empty() || (imu_gaps && !imu_gaps->long_gaps.empty())) {
-    std::cout << seq.name() << ": " << run.skipped.size() << " corrupt scans skipped, "
+    std::cout << seq.name() << ": " << run.skipped.size()
+              << " corrupt scans skipped (their rows bridged), "
               << (imu_gaps ? imu_gaps->long_gaps.size() : 0) << " long IMU gaps (see "
               << (out / "logs" / (seq.name() + "_dro.log")).string() << ")\n";
   }
@@ -257,7 +268,7 @@ int RunDro() {
     std::cout << seq.name() << ": " << displayed << " scans displayed -> " << FLAGS_display_dir
               << "\n";
   }
-  std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
+  std::cout << seq.name() << ": " << num_estimated << " scans, mode "
             << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, "
             << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> " << out.string()
             << "\n";

@@ -82,10 +82,13 @@ struct StampedPose {
 
 // One row of the velocity log: the body velocity of the radar frame during one scan.
 struct VelocityRecord {
-  Time_us scan_us = 0;        // scan (file-name) time
+  Time_us scan_us = 0;  // scan (file-name) time
   Time_us first_azimuth_us = 0;
   Time_us last_azimuth_us = 0;
   Eigen::Vector3d v_mps = Eigen::Vector3d::Zero();  // (vx, vy, vz) in the radar frame
+  // No estimate: the scan was unreadable and its row is bridged from its neighbours
+  // (solvers/bridged_scans.hpp), so that the outputs keep one row per radar frame.
+  bool bridged = false;
 };
 
 }  // namespace threedro::core

@@ -158,6 +158,11 @@ KappaSampleSet BuildKappaSamples(const std::vector<core::VelocityRecord>& record
   const std::vector<VzFeatures> features = ComputeVzFeatures(records, gyro_radar);
   core::VelocityMetricsOptions options;  // exact row, else interpolation
   for (size_t i = 0; i < records.size(); ++i) {
+    if (records[i]
+            .bridged) {  // no estimate of its own: fitting it would count its neighbours twice
+      ++set.num_bridged;
+      continue;
+    }
     Eigen::Vector3d v_gt;
     bool interpolated = false;
     if (!core::GroundTruthBodyVelocityAt(gt, records[i].scan_us, options, &v_gt, &interpolated)) {

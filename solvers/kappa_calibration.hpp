@@ -24,11 +24,13 @@ struct KappaSampleSet {
   std::vector<KappaSample> samples;
   int num_interpolated = 0;  // ground truth interpolated between two rows (no row at scan_us)
   int num_dropped = 0;       // records outside the ground truth's time range
+  int num_bridged = 0;       // bridged records (a skipped scan's row): left out
 };
 
 // Ground truth at each record's scan time: the row with exactly that time (a scan's ground-truth
 // row carries its file-name time), else the linear interpolation of the two bracketing rows'
-// body velocities (GroundTruthPose::v_sensor_mps); records outside the ground truth are dropped.
+// body velocities (GroundTruthPose::v_sensor_mps); records outside the ground truth are dropped,
+// bridged records left out.
 // gyro_radar (bias-corrected, radar frame; may be empty) feeds the roll and pitch rate features.
 KappaSampleSet BuildKappaSamples(const std::vector<core::VelocityRecord>& records,
                                  const std::vector<core::GroundTruthPose>& gt,

@@ -91,7 +91,8 @@ std::string FaultsLogLines(const RunFaultsConfig& config, const std::vector<Skip
   o << "# faults: corrupt_scan " << CorruptScanPolicyName(config.corrupt_scan) << ", "
     << skipped.size() << " scans skipped\n";
   for (const auto& s : skipped) {
-    o << "# skipped scan " << s.index << " (" << s.stamp_us << "): " << s.error << "\n";
+    o << "# skipped scan " << s.index << " (" << s.stamp_us << "), its rows bridged: " << s.error
+      << "\n";
   }
   if (imu) {
     o << "# faults: IMU nominal period " << Ms(imu->nominal_period_us) << " ms, "
@@ -113,8 +114,12 @@ std::string FaultsMarkdown(const RunFaultsConfig& config, const std::vector<Skip
   o << "\n## Faults\n\n";
   if (!skipped.empty()) {
     o << "Corrupt scans skipped (corrupt_scan: " << CorruptScanPolicyName(config.corrupt_scan)
-      << "; no output row, the neighbouring scans' constant-velocity motion bridges the time): "
-      << skipped.size() << "\n\n";
+      << "): " << skipped.size()
+      << ". Each keeps its row in every output, bridged (no estimate; `bridged` = 1 in "
+         "velocities/): the velocity interpolated between the neighbouring scans, the SE(3) "
+         "poses (odometry/, odometry_no_vz/) integrated with the gyro across it, DRO's SE(2) "
+         "pose (odometry_se2/) interpolated at constant twist between the neighbouring poses. "
+         "The velocity errors leave bridged rows out; the odometry errors include them.\n\n";
     for (const auto& s : skipped) o << "- `" << s.path << "` (" << s.stamp_us << ")\n";
     o << "\n";
   }

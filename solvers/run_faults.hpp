@@ -13,8 +13,9 @@
 
 namespace threedro::solvers {
 
-// skip: leave the scan out with a warning and let the next scan's motion model bridge the time
-// gap (constant velocity over it); fail: the scan's DataError ends the run.
+// skip: leave the scan out of the estimation with a warning and let the next scan's motion model
+// bridge the time gap (constant velocity over it); `run` then writes a bridged row for it
+// (solvers/bridged_scans.hpp). fail: the scan's DataError ends the run.
 enum class CorruptScanPolicy { kSkip, kFail };
 CorruptScanPolicy ParseCorruptScanPolicy(const std::string& name);  // throws core::ConfigError
 std::string CorruptScanPolicyName(CorruptScanPolicy policy);

@@ -90,6 +90,9 @@ std::string FormatVelocityTable(const VelocityReport& report) {
                s.stats.dropped.Describe() +
                    (s.stats.num_interpolated
                         ? "; " + std::to_string(s.stats.num_interpolated) + " interpolated"
+                        : "") +
+                   (s.stats.num_bridged
+                        ? "; " + std::to_string(s.stats.num_bridged) + " bridged (not judged)"
                         : ""));
   }
   out += row("all", report.rmse_mps, report.mean_mps, max_planar, report.num_used, "");

@@ -70,6 +70,11 @@ VelocityErrorStats EvaluateVelocity(const std::vector<VelocityRecord>& estimate,
   VelocityErrorStats stats;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = Eigen::Vector3d::Zero();
   for (const VelocityRecord& r : estimate) {
+    // A bridged row is an interpolation of its neighbours, not an estimate: not judged.
+    if (r.bridged) {
+      ++stats.num_bridged;
+      continue;
+    }
     const Time_us t_us = VelocityJudgeTimeOf(r, options.at);
     Eigen::Vector3d v_gt;
     bool interpolated = false;
@@ -101,7 +106,9 @@ VelocityErrorStats EvaluateVelocity(const std::vector<VelocityRecord>& estimate,
   }
   if (stats.num_used == 0) {
     throw DataError("velocity evaluation: none of the " + std::to_string(estimate.size()) +
-                    " records lies within the ground truth's time range");
+                    " records lies within the ground truth's time range" +
+                    (stats.num_bridged ? " (" + std::to_string(stats.num_bridged) + " bridged)"
+                                       : std::string()));
   }
   const double n = static_cast<double>(stats.num_used);
   stats.mean_mps = sum / n;

@@ -45,6 +45,7 @@ struct VelocityErrorStats {
   Time_us max_planar_at_us = 0;
   int num_used = 0;          // records compared
   int num_interpolated = 0;  // of which the ground truth was interpolated
+  int num_bridged = 0;       // bridged records (VelocityRecord::bridged): no estimate, not judged
   // Records not compared: outside the ground truth's time span (before / after) or, with
   // interpolation off, between rows (inside).
   DroppedRows dropped;

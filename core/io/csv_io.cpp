@@ -353,7 +353,9 @@ std::vector<VelocityRecord> ReadVelocityCsv(const std::string& path) {
   std::vector<std::string_view> f;
   for (const Row& row : table.rows) {
     table.Split(row.text, &f);
-    RequireFieldCount(path, row, f, 6);
+    // The bridged column came later: logs without it (6 fields) hold estimates only.
+    const size_t columns = table.header.empty() ? f.size() : table.header.size();
+    RequireFieldCount(path, row, f, columns == 6 ? 6 : 7);
     VelocityRecord v;
     v.scan_us = text::ParseTime(f[0], TimeUnit::kAutoUsNs, path, row.line, "scan_us");
     v.first_azimuth_us =
@@ -366,6 +368,12 @@ std::vector<VelocityRecord> ReadVelocityCsv(const std::string& path) {
     v.v_mps = {text::ParseDouble(f[3], path, row.line, "vx_mps"),
                text::ParseDouble(f[4], path, row.line, "vy_mps"),
                text::ParseDouble(f[5], path, row.line, "vz_mps")};
+    if (f.size() == 7) {
+      if (f[6] != "0" && f[6] != "1") {
+        throw DataError(path, row.line, "bridged must be 0 or 1, not '" + std::string(f[6]) + "'");
+      }
+      v.bridged = f[6] == "1";
+    }
     RequireIncreasing(path, row.line, out.empty() ? 0 : out.back().scan_us, v.scan_us,
                       !out.empty());
     out.push_back(v);
@@ -374,11 +382,11 @@ std::vector<VelocityRecord> ReadVelocityCsv(const std::string& path) {
 }
 
 void WriteVelocityCsv(const std::string& path, const std::vector<VelocityRecord>& records) {
-  std::string out = "scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps\n";
+  std::string out = "scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps,bridged\n";
   for (const VelocityRecord& v : records) {
     out += JoinCsv({std::to_string(v.scan_us), std::to_string(v.first_azimuth_us),
                     std::to_string(v.last_azimuth_us), FormatDouble(v.v_mps.x()),
-                    FormatDouble(v.v_mps.y()), FormatDouble(v.v_mps.z())});
+                    FormatDouble(v.v_mps.y()), FormatDouble(v.v_mps.z()), v.bridged ? "1" : "0"});
     out += '\n';
   }
   WriteFileAtomic(path, out);

@@ -32,7 +32,9 @@ void WriteCalibTxt(const std::string& path, const Matrix4d& T);
 std::vector<StampedPose> ReadOdometryTxt(const std::string& path);
 void WriteOdometryTxt(const std::string& path, const std::vector<StampedPose>& poses);
 
-// Velocity log CSV with header `scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps`.
+// Velocity log CSV with header `scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps,
+// bridged` (bridged: 0 = estimated, 1 = a skipped scan's row bridged from its neighbours). Logs
+// without the bridged column (a 6-column header) read as all estimated.
 std::vector<VelocityRecord> ReadVelocityCsv(const std::string& path);
 void WriteVelocityCsv(const std::string& path, const std::vector<VelocityRecord>& records);
 

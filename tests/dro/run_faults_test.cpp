@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/io/csv_io.hpp"
 #include "core/io/sequence.hpp"
+#include "core/lie.hpp"
 #include "solvers/run_config.hpp"
 #include "test_support.hpp"
 
@@ -95,30 +96,76 @@ TEST_F(RunFaultsTest, CorruptScanIsSkippedByDefaultAndBridged) {
   const std::string log = DroLog(out);
   EXPECT_NE(log.find("corrupt_scan skip, 1 scans skipped"), std::string::npos) << log;
   EXPECT_NE(log.find(bad.string()), std::string::npos) << "the log names the file:\n" << log;
-  EXPECT_NE(ReadText(out / "report.md").find("## Faults"), std::string::npos);
+  EXPECT_NE(log.find("# skipped scan " + std::to_string(scans.size() / 2) + " (" +
+                     std::to_string(StampOf(bad)) + "), its rows bridged"),
+            std::string::npos)
+      << log;
+  const std::string report = ReadText(out / "report.md");
+  EXPECT_NE(report.find("## Faults"), std::string::npos);
+  EXPECT_NE(report.find("Each keeps its row in every output, bridged"), std::string::npos)
+      << report;
   EXPECT_EQ(ReadText(CleanOut() / "report.md").find("## Faults"), std::string::npos)
       << "a clean run's report has no faults section";
 
-  // Every scan but the skipped one has a row, at its own time; the others match the clean run.
+  // One row per radar frame in every output, in order (the devkit pairs rows by index): the
+  // skipped scan's row is bridged and flagged; every row stays close to the clean run's.
   const auto clean = Velocities(CleanOut()), got = Velocities(out);
-  ASSERT_EQ(got.size() + 1, clean.size());
-  const auto clean_se2 =
-      core::ReadOdometryTxt((CleanOut() / "odometry_se2" / (kSeq + ".txt")).string());
-  const auto got_se2 = core::ReadOdometryTxt((out / "odometry_se2" / (kSeq + ".txt")).string());
-  const auto got_se3 = core::ReadOdometryTxt((out / "odometry" / (kSeq + ".txt")).string());
-  ASSERT_EQ(got_se2.size(), got.size());
-  ASSERT_EQ(got_se3.size(), got.size());
-  size_t j = 0;
+  ASSERT_EQ(clean.size(), scans.size());
+  ASSERT_EQ(got.size(), clean.size());
+  for (const char* folder : {"odometry_se2", "odometry_no_vz", "odometry"}) {
+    SCOPED_TRACE(folder);
+    const auto clean_poses =
+        core::ReadOdometryTxt((CleanOut() / folder / (kSeq + ".txt")).string());
+    const auto got_poses = core::ReadOdometryTxt((out / folder / (kSeq + ".txt")).string());
+    ASSERT_EQ(got_poses.size(), scans.size());
+    for (size_t i = 0; i < clean.size(); ++i) {
+      ASSERT_EQ(got_poses[i].t_us, StampOf(scans[i])) << "row " << i;
+      // The poses across the gap come from the constant-velocity prediction with the measured
+      // gyro, the bridged one in between: all stay on the clean run's trajectory.
+      const Eigen::Vector3d dp =
+          got_poses[i].T_k_0.block<3, 1>(0, 3) - clean_poses[i].T_k_0.block<3, 1>(0, 3);
+      EXPECT_LT(dp.norm(), 0.25) << "scan " << clean[i].scan_us;
+    }
+  }
   for (size_t i = 0; i < clean.size(); ++i) {
-    if (clean[i].scan_us == StampOf(bad)) continue;
-    ASSERT_EQ(got[j].scan_us, clean[i].scan_us) << "row " << j;
-    EXPECT_LT((got[j].v_mps - clean[i].v_mps).norm(), 0.1) << "scan " << clean[i].scan_us;
-    // The pose across the gap is the constant-velocity prediction with the measured gyro: it
-    // stays on the clean run's trajectory.
-    const Eigen::Vector3d dp =
-        got_se2[j].T_k_0.block<3, 1>(0, 3) - clean_se2[i].T_k_0.block<3, 1>(0, 3);
-    EXPECT_LT(dp.norm(), 0.25) << "scan " << clean[i].scan_us;
-    ++j;
+    ASSERT_EQ(got[i].scan_us, clean[i].scan_us) << "row " << i;
+    EXPECT_EQ(got[i].bridged, got[i].scan_us == StampOf(bad)) << "row " << i;
+    EXPECT_FALSE(clean[i].bridged) << "row " << i;
+    EXPECT_LT((got[i].v_mps - clean[i].v_mps).norm(), 0.1) << "scan " << clean[i].scan_us;
+  }
+}
+
+// Unreadable first and last scans: their rows are extrapolated from the nearest two scans, so the
+// outputs still start and end with the sequence's first and last radar frames.
+TEST_F(RunFaultsTest, CorruptFirstAndLastScansAreBridgedAtTheEnds) {
+  const fs::path seq = Copy();
+  const auto scans = Scans(seq);
+  Truncate(scans.front());
+  Truncate(scans.back());
+  const fs::path out = tmp_.path() / "out";
+  const ShellResult r = RunOn(seq, out, "");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto got = Velocities(out);
+  ASSERT_EQ(got.size(), scans.size());
+  EXPECT_TRUE(got.front().bridged);
+  EXPECT_TRUE(got.back().bridged);
+  EXPECT_EQ(got.front().scan_us, StampOf(scans.front()));
+  EXPECT_EQ(got.back().scan_us, StampOf(scans.back()));
+  for (size_t i = 1; i + 1 < got.size(); ++i) EXPECT_FALSE(got[i].bridged) << "row " << i;
+  for (const char* folder : {"odometry_se2", "odometry"}) {
+    const auto clean_poses =
+        core::ReadOdometryTxt((CleanOut() / folder / (kSeq + ".txt")).string());
+    const auto got_poses = core::ReadOdometryTxt((out / folder / (kSeq + ".txt")).string());
+    ASSERT_EQ(got_poses.size(), scans.size()) << folder;
+    EXPECT_EQ(got_poses.front().t_us, StampOf(scans.front())) << folder;
+    EXPECT_EQ(got_poses.back().t_us, StampOf(scans.back())) << folder;
+    // Frame 0 is now the second scan's (the first estimated), so compare relative motion: the
+    // first-to-last displacement matches the clean run's.
+    const auto path_length = [](const std::vector<core::StampedPose>& p) {
+      const core::Matrix4d T_last_first = p.back().T_k_0 * core::InverseSE3(p.front().T_k_0);
+      return T_last_first.block<3, 1>(0, 3).norm();
+    };
+    EXPECT_NEAR(path_length(got_poses), path_length(clean_poses), 0.25) << folder;
   }
 }
 

@@ -181,6 +181,7 @@ TEST(CsvIo, VelocityRoundTripIsExact) {
     r.first_azimuth_us = r.scan_us - 3;
     r.last_azimuth_us = r.scan_us + 249000;
     r.v_mps = {Awkward(rng), Awkward(rng), Awkward(rng)};
+    r.bridged = rng() % 3 == 0;
   }
   const std::string path = (tmp.path() / "velocity.csv").string();
   WriteVelocityCsv(path, v);
@@ -191,7 +192,31 @@ TEST(CsvIo, VelocityRoundTripIsExact) {
     EXPECT_EQ(back[i].first_azimuth_us, v[i].first_azimuth_us);
     EXPECT_EQ(back[i].last_azimuth_us, v[i].last_azimuth_us);
     EXPECT_EQ(back[i].v_mps, v[i].v_mps);
+    EXPECT_EQ(back[i].bridged, v[i].bridged) << "row " << i;
   }
+}
+
+TEST(CsvIo, VelocityLogWithoutBridgedColumnReadsAsEstimated) {
+  TempDir tmp;
+  const auto path = tmp.path() / "old.csv";
+  WriteText(path,
+            "scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps\n"
+            "100,90,110,1,0,0\n200,190,210,2,0,0\n");
+  const auto back = ReadVelocityCsv(path.string());
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_FALSE(back[0].bridged);
+  EXPECT_FALSE(back[1].bridged);
+  EXPECT_EQ(back[1].v_mps.x(), 2.0);
+  const auto bad = tmp.path() / "bad.csv";
+  WriteText(bad,
+            "scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps,bridged\n"
+            "100,90,110,1,0,0,0\n200,190,210,2,0,0,yes\n");
+  ExpectDataError([&] { ReadVelocityCsv(bad.string()); }, {"bad.csv:3:", "bridged must be 0 or 1"});
+  const auto short_row = tmp.path() / "short.csv";
+  WriteText(short_row,
+            "scan_us,first_azimuth_us,last_azimuth_us,vx_mps,vy_mps,vz_mps,bridged\n"
+            "100,90,110,1,0,0\n");
+  ExpectDataError([&] { ReadVelocityCsv(short_row.string()); }, {"short.csv:2:", "expected 7"});
 }
 
 TEST(CsvIo, CalibRoundTripIsExact) {
