@@ -183,6 +183,29 @@ TEST(VelocityMetrics, MidScanTimeNeedsAPlausibleAzimuthSpan) {
   EXPECT_NE(msg.find(std::to_string(r.scan_us)), std::string::npos) << msg;
 }
 
+// A bridged row (a skipped scan's, interpolated from its neighbours) is not an estimate: it is
+// counted, not judged, however far off it is.
+TEST(VelocityMetrics, BridgedRecordsAreCountedNotJudged) {
+  const auto gt = testing::MakeGroundTruth(10, 8.0);
+  std::vector<VelocityRecord> est;
+  for (size_t k = 0; k < gt.size(); ++k) {
+    VelocityRecord r;
+    r.scan_us = r.first_azimuth_us = r.last_azimuth_us = gt[k].t_us;
+    r.v_mps = gt[k].v_sensor_mps();
+    if (k == 4) {
+      r.v_mps.x() += 5.0;
+      r.bridged = true;
+    }
+    est.push_back(r);
+  }
+  const VelocityErrorStats s = EvaluateVelocity(est, gt);
+  EXPECT_EQ(s.num_used, 9);
+  EXPECT_EQ(s.num_bridged, 1);
+  EXPECT_LT(s.rmse_mps.norm(), 1e-12);
+  est[4].bridged = false;
+  EXPECT_GT(EvaluateVelocity(est, gt).rmse_mps.x(), 1.0) << "the same row judged";
+}
+
 TEST(VelocityMetrics, JudgingTimeNames) {
   for (auto at : {VelocityJudgeTime::kMidScan, VelocityJudgeTime::kScanTime}) {
     EXPECT_EQ(ParseVelocityJudgeTime(VelocityJudgeTimeName(at)), at);
