@@ -31,6 +31,15 @@ std::string Pad(const std::string& s, size_t width) {
   return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
 }
 
+// Pairs by index whose times disagree: the devkit compares those rows with the wrong ground truth.
+std::string IndexNote(const SequenceEvaluation& s) {
+  if (s.index_pairs_off_in_time == 0) return "";
+  return "; index pairs off in time: " + std::to_string(s.index_pairs_off_in_time) +
+         " (first: row " + std::to_string(s.first_off_row) + ", prediction " +
+         std::to_string(s.first_off_pred_us) + " us, ground truth " +
+         std::to_string(s.first_off_gt_us) + " us)";
+}
+
 // Column padding leaves trailing blanks; strip them line by line.
 std::string StripTrailingBlanks(const std::string& text) {
   std::string out;
@@ -58,7 +67,14 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
   os << (report.mode == OdometryMode::kSE2
              ? "se2: ground truth flattened (z = 0, roll/pitch rounded to multiples of pi), error "
                "projected onto the plane\n\n"
-             : "se3: full ground truth of the sensor frame\n\n");
+             : "se3: full ground truth of the sensor frame\n");
+  os << (report.gt_poses == GroundTruthPoses::kLidar
+             ? "ground truth: lidar_poses.csv in the applanix frame, cropped to camera_poses.csv"
+             : "ground truth: radar_poses.csv")
+     << "; rows paired "
+     << (report.pairing == RowPairing::kIndex ? "by index, as the devkit"
+                                              : "by time, dropped rows reported")
+     << "\n\n";
   os << Pad("sequence", w) << Pad("route", 12) << Pad("t / r", 16) << Pad("t [%]", 12)
      << Pad("r [deg/100m]", 14) << Pad("segments", 10) << Pad("rows", 7) << "dropped\n";
   for (const auto& s : report.sequences) {
@@ -68,7 +84,7 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
        << Pad(Fixed(s.stats.r_err_deg_per_m * 100.0, 4), 14)
        << Pad(std::to_string(s.stats.num_segments), 10) << Pad(std::to_string(s.num_matched), 7)
        << "prediction: " << s.pred_dropped.Describe()
-       << "; ground truth: " << s.gt_unmatched.Describe() << "\n";
+       << "; ground truth: " << s.gt_unmatched.Describe() << IndexNote(s) << "\n";
   }
   os << Pad("average", w) << Pad("", 12)
      << Pad(PaperForm(report.t_err_percent, report.r_err_deg_per_m), 16)

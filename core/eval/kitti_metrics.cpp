@@ -93,7 +93,8 @@ Matrix4d EnforceOrthogonality(const Matrix4d& T) {
   return out;
 }
 
-Matrix4d GroundTruthToT_k_i(const GroundTruthPose& row, OdometryMode mode) {
+Matrix4d GroundTruthToT_k_i(const GroundTruthPose& row, OdometryMode mode,
+                            const Matrix4d& T_frame_sensor) {
   Matrix4d T_i_k = Matrix4d::Identity();
   if (mode == OdometryMode::kSE3) {
     T_i_k.topLeftCorner<3, 3>() = YprToC_enu_sensor(row.heading_rad, row.pitch_rad, row.roll_rad);
@@ -106,7 +107,8 @@ Matrix4d GroundTruthToT_k_i(const GroundTruthPose& row, OdometryMode mode) {
     T_i_k(0, 3) = row.p_enu_m.x();
     T_i_k(1, 3) = row.p_enu_m.y();
   }
-  return EnforceOrthogonality(InverseTf(T_i_k));
+  if (T_frame_sensor == Matrix4d::Identity()) return EnforceOrthogonality(InverseTf(T_i_k));
+  return EnforceOrthogonality(EnforceOrthogonality(T_frame_sensor) * InverseTf(T_i_k));
 }
 
 std::vector<double> TrajectoryDistances(const std::vector<Matrix4d>& T_k_i) {

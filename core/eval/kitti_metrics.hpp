@@ -59,7 +59,10 @@ Matrix4d EnforceOrthogonality(const Matrix4d& T);
 
 // Ground-truth row -> T_k_i (= inv(T_enu_sensor), then EnforceOrthogonality). kSE2 flattens
 // first: z = 0 and roll, pitch rounded to the nearest multiple of pi (half to even, like numpy).
-Matrix4d GroundTruthToT_k_i(const GroundTruthPose& row, OdometryMode mode);
+// T_frame_sensor (the devkit's T_calib, e.g. T_applanix_lidar) moves the sensor frame:
+// T_k_i = EnforceOrthogonality(EnforceOrthogonality(T_frame_sensor) * inv(T_enu_sensor)).
+Matrix4d GroundTruthToT_k_i(const GroundTruthPose& row, OdometryMode mode,
+                            const Matrix4d& T_frame_sensor = Matrix4d::Identity());
 
 // Cumulative ground-truth path length at each frame: dist[0] = 0, dist[k] = dist[k-1] +
 // |p_k - p_{k-1}| with p_k the position of inv(T_k_i).

@@ -56,32 +56,38 @@ TEST(KittiOracle, ReproducesTheDevkitOnEveryCase) {
   const std::vector<OracleRow> expected = ReadExpected(oracle / "expected.csv");
   ASSERT_EQ(expected.size(), 10u);
   double worst_t = 0.0, worst_r = 0.0;
-  for (const OracleRow& row : expected) {
-    SCOPED_TRACE(row.name + " dim " + std::to_string(row.dim));
-    EvaluationRequest req;
-    req.pred_dir = (oracle / row.name).string();
-    req.gt_root = gt_root.string();
-    req.options.mode = row.dim == 2 ? OdometryMode::kSE2 : OdometryMode::kSE3;
-    req.options.kitti.step_size = 4;
-    const EvaluationReport report = RunEvaluation(req);
-    ASSERT_EQ(report.sequences.size(), 1u);
-    const SequenceEvaluation& s = report.sequences[0];
-    EXPECT_EQ(s.sequence, "boreas-2021-09-02-11-42");
-    EXPECT_EQ(s.num_matched, 4134);
-    EXPECT_EQ(s.pred_dropped.count, 0);
-    EXPECT_EQ(s.gt_unmatched.count, 0);
-    const double dt = Deviation(report.t_err_percent, row.t_err_percent);
-    const double dr = Deviation(report.r_err_deg_per_m, row.r_err_deg_per_m);
-    EXPECT_LT(dt, 1.0) << "t_err " << report.t_err_percent << " vs " << row.t_err_percent;
-    EXPECT_LT(dr, 1.0) << "r_err " << report.r_err_deg_per_m << " vs " << row.r_err_deg_per_m;
-    std::printf(
-        "  %-10s dim %d  t %.12e (oracle %.12e, |d| %.1e)  r %.12e (oracle %.12e, |d| %.1e)\n",
-        row.name.c_str(), row.dim, report.t_err_percent, row.t_err_percent,
-        std::abs(report.t_err_percent - row.t_err_percent), report.r_err_deg_per_m,
-        row.r_err_deg_per_m, std::abs(report.r_err_deg_per_m - row.r_err_deg_per_m));
-    worst_t = std::max(worst_t, dt);
-    worst_r = std::max(worst_r, dr);
-  }
+  // The oracle pairs by index (its files have one row per ground-truth row): both pairings
+  // reproduce it.
+  for (const RowPairing pairing : {RowPairing::kTime, RowPairing::kIndex})
+    for (const OracleRow& row : expected) {
+      SCOPED_TRACE(row.name + " dim " + std::to_string(row.dim) + " pairing " + ToString(pairing));
+      EvaluationRequest req;
+      req.pred_dir = (oracle / row.name).string();
+      req.gt_root = gt_root.string();
+      req.options.mode = row.dim == 2 ? OdometryMode::kSE2 : OdometryMode::kSE3;
+      req.options.kitti.step_size = 4;
+      req.options.pairing = pairing;
+      const EvaluationReport report = RunEvaluation(req);
+      ASSERT_EQ(report.sequences.size(), 1u);
+      const SequenceEvaluation& s = report.sequences[0];
+      EXPECT_EQ(s.sequence, "boreas-2021-09-02-11-42");
+      EXPECT_EQ(s.num_matched, 4134);
+      EXPECT_EQ(s.pred_dropped.count, 0);
+      EXPECT_EQ(s.gt_unmatched.count, 0);
+      const double dt = Deviation(report.t_err_percent, row.t_err_percent);
+      const double dr = Deviation(report.r_err_deg_per_m, row.r_err_deg_per_m);
+      EXPECT_LT(dt, 1.0) << "t_err " << report.t_err_percent << " vs " << row.t_err_percent;
+      EXPECT_LT(dr, 1.0) << "r_err " << report.r_err_deg_per_m << " vs " << row.r_err_deg_per_m;
+      std::printf(
+          "  %-5s %-10s dim %d  t %.12e (oracle %.12e, |d| %.1e)  r %.12e (oracle %.12e, |d| "
+          "%.1e)\n",
+          ToString(pairing).c_str(), row.name.c_str(), row.dim, report.t_err_percent,
+          row.t_err_percent, std::abs(report.t_err_percent - row.t_err_percent),
+          report.r_err_deg_per_m, row.r_err_deg_per_m,
+          std::abs(report.r_err_deg_per_m - row.r_err_deg_per_m));
+      worst_t = std::max(worst_t, dt);
+      worst_r = std::max(worst_r, dr);
+    }
   std::printf("  worst deviation in tolerance units: t %.2e, r %.2e\n", worst_t, worst_r);
 }
 
