@@ -66,7 +66,7 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
   os << ")\n";
   os << (report.mode == OdometryMode::kSE2
              ? "se2: ground truth flattened (z = 0, roll/pitch rounded to multiples of pi), error "
-               "projected onto the plane\n\n"
+               "projected onto the plane\n"
              : "se3: full ground truth of the sensor frame\n");
   os << (report.gt_poses == GroundTruthPoses::kLidar
              ? "ground truth: lidar_poses.csv in the applanix frame, cropped to camera_poses.csv"
