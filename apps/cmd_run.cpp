@@ -218,8 +218,21 @@ int RunDro() {
         std::max<size_t>(1, num_estimated);
     log << "# SE(3) stage (both variants, incl. writing): " << se3_us_per_scan
         << " us/scan, vz model " << se3_config.vz.model << "\n";
+    if (!se3.boreas3d_poses.empty()) {
+      log << "# odometry_boreas3d: " << se3.boreas3d_poses.size()
+          << " rows at the applanix/lidar_poses.csv times, applanix frame\n";
+    }
   } else {
     std::cout << seq.name() << ": no IMU: SE(3) odometry skipped (DRO SE(2) only)\n";
+  }
+  // A devkit-SE(3) file of an earlier run in the same folder would pass for this run's.
+  if (se3.boreas3d_poses.empty()) {
+    const fs::path stale = out / "odometry_boreas3d" / (seq.name() + ".txt");
+    std::error_code ec;
+    if (fs::remove(stale, ec)) {
+      std::cerr << "warning: " << seq.name() << ": removed " << stale.string()
+                << " of an earlier run (this run writes none: no lidar_poses.csv or no IMU)\n";
+    }
   }
   core::WriteVelocityCsv((out / "velocities" / (seq.name() + ".csv")).string(), velocities);
   core::WriteOdometryTxt((out / "odometry_se2" / (seq.name() + ".txt")).string(), poses);

@@ -177,26 +177,32 @@ std::vector<core::ImuSample> SubtractGyroBias(const std::vector<core::ImuSample>
   return out;
 }
 
-IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& records,
-                                      const std::vector<core::ImuSample>& gyro_radar,
-                                      bool exact_twist_step, double max_gyro_extrapolation_s) {
-  CheckRecords(records);
-  CheckGyro(gyro_radar);
-  const core::Time_us t_start = records.front().scan_us;
-  const core::Time_us t_end = records.back().scan_us;
+namespace {
+
+// Integrates from t_begin_us (identity pose there) with the records' velocity segments and the
+// gyro, and returns T_b_t at each time of out_us (sorted, >= t_begin_us). Every output
+// re-orthonormalises the rotation, so the outputs asked for shape the later ones:
+// IntegrateVelocities asks for the scan times only.
+std::vector<core::Matrix4d> IntegrateTo(const std::vector<core::VelocityRecord>& records,
+                                        const std::vector<core::ImuSample>& gyro_radar,
+                                        core::Time_us t_begin_us,
+                                        const std::vector<core::Time_us>& out_us,
+                                        bool exact_twist_step, double max_gyro_extrapolation_s,
+                                        int* num_steps) {
+  const core::Time_us t_end_us = out_us.empty() ? t_begin_us : std::max(t_begin_us, out_us.back());
   const auto max_extrap_us = static_cast<core::Time_us>(max_gyro_extrapolation_s * 1e6);
-  if (gyro_radar.front().t_us - t_start > max_extrap_us ||
-      t_end - gyro_radar.back().t_us > max_extrap_us) {
+  if (gyro_radar.front().t_us - t_begin_us > max_extrap_us ||
+      t_end_us - gyro_radar.back().t_us > max_extrap_us) {
     throw core::DataError("gyro: samples cover " + std::to_string(gyro_radar.front().t_us) + ".." +
-                          std::to_string(gyro_radar.back().t_us) + " us but the scans span " +
-                          std::to_string(t_start) + ".." + std::to_string(t_end) + " us");
+                          std::to_string(gyro_radar.back().t_us) + " us but the poses span " +
+                          std::to_string(t_begin_us) + ".." + std::to_string(t_end_us) + " us");
   }
 
   const std::vector<core::Time_us> switches = VelocitySwitchTimes(records);
   const size_t num_gyro = gyro_radar.size();
   // g: index of the first gyro sample strictly after the current time.
   size_t g = static_cast<size_t>(
-      std::upper_bound(gyro_radar.begin(), gyro_radar.end(), t_start,
+      std::upper_bound(gyro_radar.begin(), gyro_radar.end(), t_begin_us,
                        [](core::Time_us t, const core::ImuSample& s) { return t < s.t_us; }) -
       gyro_radar.begin());
   // Gyro at time t with g the first sample after t: linear between neighbours, held at the ends.
@@ -209,24 +215,23 @@ IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& r
     return (1.0 - s) * a.gyro_radps + s * b.gyro_radps;
   };
 
-  IntegrationResult result;
-  result.velocities = records;
-  result.poses.reserve(records.size());
-  result.T_0_k.reserve(records.size());
-
-  Eigen::Matrix3d C_0_t = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d r_0_t = Eigen::Vector3d::Zero();
-  core::Time_us t = t_start;
+  std::vector<core::Matrix4d> out;
+  out.reserve(out_us.size());
+  Eigen::Matrix3d C_b_t = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d r_b_t = Eigen::Vector3d::Zero();
+  core::Time_us t = t_begin_us;
   Eigen::Vector3d w_t = gyro_at(t, g);
-  size_t seg = 0;   // velocity segment (scan) in force
-  size_t next = 0;  // next scan whose pose is due
+  // Velocity segment (scan) in force: the first one until the first switch, also before it.
+  size_t seg = 0;
+  while (seg < switches.size() && switches[seg] <= t) ++seg;
+  size_t next = 0;  // next pose due
   constexpr core::Time_us kNever = std::numeric_limits<core::Time_us>::max();
 
-  while (next < records.size()) {
-    const core::Time_us t_scan = records[next].scan_us;
+  while (next < out_us.size()) {
+    const core::Time_us t_out = out_us[next];
     const core::Time_us t_gyro = g < num_gyro ? gyro_radar[g].t_us : kNever;
     const core::Time_us t_switch = seg < switches.size() ? switches[seg] : kNever;
-    const core::Time_us t_next = std::min({t_scan, t_gyro, t_switch});
+    const core::Time_us t_next = std::min({t_out, t_gyro, t_switch});
     if (t_next > t) {
       const Eigen::Vector3d w_next =
           t_next == t_gyro ? gyro_radar[g].gyro_radps : gyro_at(t_next, g);
@@ -234,24 +239,72 @@ IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& r
       const Eigen::Vector3d phi = 0.5 * (w_t + w_next) * dt_s;
       const Eigen::Vector3d step = records[seg].v_mps * dt_s;
       const Eigen::Matrix3d C_step = core::ExpSO3<double>(phi);
-      r_0_t +=
-          C_0_t * (exact_twist_step ? Eigen::Vector3d(core::LeftJacobianSO3(phi) * step) : step);
-      C_0_t = C_0_t * C_step;
+      r_b_t +=
+          C_b_t * (exact_twist_step ? Eigen::Vector3d(core::LeftJacobianSO3(phi) * step) : step);
+      C_b_t = C_b_t * C_step;
       t = t_next;
       w_t = w_next;
-      ++result.num_steps;
+      if (num_steps) ++*num_steps;
     }
     if (t_next == t_gyro) ++g;
     if (t_next == t_switch) ++seg;
-    if (t_next == t_scan) {
-      const core::Matrix4d T = core::NormalizeSE3(core::MakeSE3(C_0_t, r_0_t));
-      C_0_t = T.topLeftCorner<3, 3>();
-      result.T_0_k.push_back(T);
-      result.poses.push_back({t_scan, core::InverseSE3(T)});
+    while (next < out_us.size() && out_us[next] == t) {
+      const core::Matrix4d T = core::NormalizeSE3(core::MakeSE3(C_b_t, r_b_t));
+      C_b_t = T.topLeftCorner<3, 3>();
+      out.push_back(T);
       ++next;
     }
   }
+  return out;
+}
+
+}  // namespace
+
+IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& records,
+                                      const std::vector<core::ImuSample>& gyro_radar,
+                                      bool exact_twist_step, double max_gyro_extrapolation_s) {
+  CheckRecords(records);
+  CheckGyro(gyro_radar);
+  std::vector<core::Time_us> scan_us;
+  scan_us.reserve(records.size());
+  for (const auto& r : records) scan_us.push_back(r.scan_us);
+  IntegrationResult result;
+  result.velocities = records;
+  result.T_0_k = IntegrateTo(records, gyro_radar, scan_us.front(), scan_us, exact_twist_step,
+                             max_gyro_extrapolation_s, &result.num_steps);
+  result.poses.reserve(records.size());
+  for (size_t k = 0; k < records.size(); ++k) {
+    result.poses.push_back({scan_us[k], core::InverseSE3(result.T_0_k[k])});
+  }
   return result;
+}
+
+std::vector<core::Matrix4d> IntegrateAtTimes(const std::vector<core::VelocityRecord>& records,
+                                             const std::vector<core::ImuSample>& gyro_radar,
+                                             const std::vector<core::Time_us>& query_us,
+                                             bool exact_twist_step,
+                                             double max_gyro_extrapolation_s) {
+  CheckRecords(records);
+  CheckGyro(gyro_radar);
+  if (!std::is_sorted(query_us.begin(), query_us.end())) {
+    throw core::ConfigError("IntegrateAtTimes: query times must be sorted");
+  }
+  const core::Time_us t_scan0 = records.front().scan_us;
+  const core::Time_us t_begin = query_us.empty() ? t_scan0 : std::min(t_scan0, query_us.front());
+  // Scan 0's pose among the outputs, so that the results can be expressed in its frame.
+  std::vector<core::Time_us> out_us = query_us;
+  out_us.insert(std::lower_bound(out_us.begin(), out_us.end(), t_scan0), t_scan0);
+  const std::vector<core::Matrix4d> T_b_t = IntegrateTo(
+      records, gyro_radar, t_begin, out_us, exact_twist_step, max_gyro_extrapolation_s, nullptr);
+  const size_t i0 =
+      static_cast<size_t>(std::lower_bound(out_us.begin(), out_us.end(), t_scan0) - out_us.begin());
+  const core::Matrix4d T_0_b = core::InverseSE3(T_b_t[i0]);
+  std::vector<core::Matrix4d> T_0_q;
+  T_0_q.reserve(query_us.size());
+  for (size_t i = 0; i < out_us.size(); ++i) {
+    if (i != i0) T_0_q.push_back(core::NormalizeSE3(T_0_b * T_b_t[i]));
+  }
+  return T_0_q;
 }
 
 IntegrationResult IntegratePoses(const std::vector<core::VelocityRecord>& records,
@@ -295,12 +348,40 @@ IntegrationResult WriteSe3Odometry(const core::Sequence& sequence,
   no_vz_config.vz.model = "none";
   const IntegrationResult no_vz =
       IntegratePoses(records, sequence.imu(), C_radar_imu, no_vz_config);
+  // The devkit's SE(3) ground truth: lidar times, applanix frame.
+  const std::filesystem::path lidar_csv =
+      std::filesystem::path(sequence.dir()) / "applanix" / "lidar_poses.csv";
+  if (std::filesystem::exists(lidar_csv)) {
+    std::vector<core::Time_us> lidar_us;
+    for (const auto& row : core::ReadPosesCsv(lidar_csv.string())) lidar_us.push_back(row.t_us);
+    const std::vector<core::ImuSample> gyro =
+        SubtractGyroBias(RotateImuToRadar(sequence.imu(), C_radar_imu), records, config.bias);
+    const std::vector<core::Matrix4d> T_0_q =
+        IntegrateAtTimes(with_vz.velocities, gyro, lidar_us, config.exact_twist_step,
+                         config.max_gyro_extrapolation_s);
+    const core::Matrix4d T_applanix_radar =
+        core::InverseSE3(sequence.calibration().T_radar_applanix());
+    const core::Matrix4d T_radar_applanix = sequence.calibration().T_radar_applanix();
+    // Pose of the applanix frame at lidar row k in the applanix frame at scan 0.
+    std::vector<core::Matrix4d> T_a0_ak(T_0_q.size());
+    for (size_t k = 0; k < T_0_q.size(); ++k) {
+      T_a0_ak[k] = T_applanix_radar * T_0_q[k] * T_radar_applanix;
+    }
+    for (size_t k = 0; k < T_0_q.size(); ++k) {
+      with_vz.boreas3d_poses.push_back(
+          {lidar_us[k], core::NormalizeSE3(core::InverseSE3(T_a0_ak[k]) * T_a0_ak.front())});
+    }
+  }
   const std::filesystem::path out(out_dir);
   std::filesystem::create_directories(out / "odometry");
   std::filesystem::create_directories(out / "odometry_no_vz");
   core::WriteOdometryTxt((out / "odometry" / (sequence.name() + ".txt")).string(), with_vz.poses);
   core::WriteOdometryTxt((out / "odometry_no_vz" / (sequence.name() + ".txt")).string(),
                          no_vz.poses);
+  if (!with_vz.boreas3d_poses.empty()) {
+    core::WriteOdometryTxt((out / "odometry_boreas3d" / (sequence.name() + ".txt")).string(),
+                           with_vz.boreas3d_poses);
+  }
   return with_vz;
 }
 

@@ -72,6 +72,8 @@ struct IntegrationResult {
   Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
   int num_stationary_scans = 0;
   int num_steps = 0;  // integration steps taken
+  // WriteSe3Odometry only: the odometry_boreas3d rows written (empty without lidar_poses.csv).
+  std::vector<core::StampedPose> boreas3d_poses;
 };
 
 // Integrates with gyro samples that are already in the radar frame and bias-free. The velocity
@@ -82,6 +84,16 @@ IntegrationResult IntegrateVelocities(const std::vector<core::VelocityRecord>& r
                                       const std::vector<core::ImuSample>& gyro_radar,
                                       bool exact_twist_step = true,
                                       double max_gyro_extrapolation_s = 1.0);
+
+// The radar pose at each of query_us (sorted; may lie before the first or after the last scan) on
+// the same continuous-time trajectory as IntegrateVelocities, as T_0_q: the pose at query q in
+// the frame of scan 0. Outside the scans the end scan's velocity holds and the gyro is
+// integrated (within max_gyro_extrapolation_s of its samples, else DataError).
+std::vector<core::Matrix4d> IntegrateAtTimes(const std::vector<core::VelocityRecord>& records,
+                                             const std::vector<core::ImuSample>& gyro_radar,
+                                             const std::vector<core::Time_us>& query_us,
+                                             bool exact_twist_step = true,
+                                             double max_gyro_extrapolation_s = 1.0);
 
 // The whole stage: rotate the gyro into the radar frame, subtract the bias, apply the v_z model,
 // integrate. `imu` as read from the sequence, `C_radar_imu` the rotation of its frame.
@@ -97,7 +109,11 @@ Eigen::Matrix3d RadarImuRotation(const core::Sequence& sequence);
 
 // Paths `run` writes: OUTDIR/odometry/<seq>.txt (configured v_z model) and
 // OUTDIR/odometry_no_vz/<seq>.txt (model `none`), both T_k_0 at the scan times, written
-// atomically. Returns the result of the configured model.
+// atomically; and, when the sequence has applanix/lidar_poses.csv, OUTDIR/odometry_boreas3d/
+// <seq>.txt: one row per lidar_poses.csv row (its times), T_k_0 of the applanix frame
+// (T_applanix_radar from the calibration), from the configured model's trajectory
+// (IntegrateAtTimes): what the devkit's SE(3) benchmark pairs by index. Everything is computed
+// before anything is written. Returns the result of the configured model.
 IntegrationResult WriteSe3Odometry(const core::Sequence& sequence,
                                    const std::vector<core::VelocityRecord>& records,
                                    const PoseIntegratorConfig& config, const std::string& out_dir);

@@ -192,6 +192,42 @@ Simulation BuildSimulation(const SimulatorConfig& config) {
   return sim;
 }
 
+namespace {
+
+// A nominal forward-looking camera 0.3 m ahead of and below the lidar (x right, y down,
+// z forward); written with Boreas-like intrinsics.
+const Matrix4d kT_camera_lidar = [] {
+  Matrix4d T = Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  T.topRightCorner<3, 1>() = -T.topLeftCorner<3, 3>() * Eigen::Vector3d(0.3, 0.0, -0.3);
+  return T;
+}();
+
+// applanix/lidar_poses.csv and camera_poses.csv, as a Boreas sequence has them, so that the
+// devkit's SE(3) benchmark (lidar poses in the applanix frame, cropped to the camera's span) can
+// judge a run; only the poses are simulated, no lidar or camera data. Lidar rows at 10 Hz from
+// 0.3 s before the first scan to 0.3 s after the last (the radar's span does not cover them all,
+// as in real sequences), offset 7 ms from the scan times; camera rows at 10 Hz, 20 ms after the
+// lidar rows, from the second lidar row to the second-to-last, so the devkit's crop keeps lidar
+// rows [2, n - 2).
+void WriteLidarAndCameraPoses(const Simulation& sim, const Matrix4d& T_radar_lidar,
+                              const Matrix4d& T_camera_lidar, const fs::path& dir) {
+  constexpr Time_us kPeriodUs = 100000;
+  const Matrix4d T_radar_camera = T_radar_lidar * InverseSE3(T_camera_lidar);
+  std::vector<GroundTruthPose> lidar, camera;
+  const Time_us end_us = sim.scan_times_us.back() + 300000;
+  for (Time_us t = sim.scan_times_us.front() - 300000 + 7000; t <= end_us; t += kPeriodUs) {
+    lidar.push_back(GroundTruthAt(sim.trajectory, t, T_radar_lidar));
+  }
+  for (size_t k = 1; k + 2 < lidar.size(); ++k) {
+    camera.push_back(GroundTruthAt(sim.trajectory, lidar[k].t_us + 20000, T_radar_camera));
+  }
+  WritePosesCsv((dir / "applanix" / "lidar_poses.csv").string(), lidar);
+  WritePosesCsv((dir / "applanix" / "camera_poses.csv").string(), camera);
+}
+
+}  // namespace
+
 SimulationSummary SimulateSequence(const SimulatorConfig& config, const std::string& out_dir,
                                    const ProgressCallback& progress) {
   if (out_dir.empty()) throw ConfigError("--out is required");
@@ -218,17 +254,13 @@ SimulationSummary SimulateSequence(const SimulatorConfig& config, const std::str
     summary.num_imu_samples = imu.size();
     WriteDmuImuCsv((tmp / "imu" / "dmu_imu.csv").string(), imu);
     const Calibration cal = sim.config.rig.ToCalibration();
+    WriteLidarAndCameraPoses(sim, cal.T_radar_lidar, kT_camera_lidar, tmp);
     WriteCalibTxt((tmp / "calib" / "T_radar_lidar.txt").string(), cal.T_radar_lidar);
     WriteCalibTxt((tmp / "calib" / "T_applanix_lidar.txt").string(), cal.T_applanix_lidar);
     WriteCalibTxt((tmp / "calib" / "T_applanix_dmu.txt").string(), cal.T_applanix_dmu);
-    // No camera is simulated, but the devkit's Calib refuses a folder without these two files:
-    // a nominal forward-looking camera 0.3 m ahead of and below the lidar (x right, y down,
-    // z forward) with Boreas-like intrinsics, so pyboreas opens the sequence like a real one.
-    Matrix4d T_camera_lidar = Matrix4d::Identity();
-    T_camera_lidar.topLeftCorner<3, 3>() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-    T_camera_lidar.topRightCorner<3, 1>() =
-        -T_camera_lidar.topLeftCorner<3, 3>() * Eigen::Vector3d(0.3, 0.0, -0.3);
-    WriteCalibTxt((tmp / "calib" / "T_camera_lidar.txt").string(), T_camera_lidar);
+    // No camera is simulated, but the devkit's Calib refuses a folder without these two files
+    // (see kT_camera_lidar), so pyboreas opens the sequence like a real one.
+    WriteCalibTxt((tmp / "calib" / "T_camera_lidar.txt").string(), kT_camera_lidar);
     WriteFileAtomic((tmp / "calib" / "P_camera.txt").string(),
                     "1200 0 1224 0\n0 1200 1024 0\n0 0 1 0\n");
 

@@ -142,4 +142,19 @@ GroundTruthPose GroundTruthAt(const Trajectory& trajectory, Time_us t_us) {
   return g;
 }
 
+GroundTruthPose GroundTruthAt(const Trajectory& trajectory, Time_us t_us,
+                              const Matrix4d& T_radar_sensor) {
+  const TrajectoryState s = trajectory.At(t_us);
+  const Eigen::Matrix3d C_radar_sensor = T_radar_sensor.topLeftCorner<3, 3>();
+  const Eigen::Vector3d r_radar_sensor = T_radar_sensor.topRightCorner<3, 1>();
+  GroundTruthPose g;
+  g.t_us = t_us;
+  g.p_enu_m = s.p_enu_m + s.C_enu_radar * r_radar_sensor;
+  // A point fixed to the radar moves with v + C (w x r).
+  g.v_enu_mps = s.v_enu_mps + s.C_enu_radar * s.w_radar_radps.cross(r_radar_sensor);
+  C_enu_sensorToYpr(s.C_enu_radar * C_radar_sensor, &g.heading_rad, &g.pitch_rad, &g.roll_rad);
+  g.w_sensor_radps = C_radar_sensor.transpose() * s.w_radar_radps;
+  return g;
+}
+
 }  // namespace threedro::core::sim

@@ -58,5 +58,9 @@ class Trajectory {
 // The radar_poses.csv row of the trajectory at time t: position, ENU velocity, Boreas
 // yaw-pitch-roll of C_enu_radar (core::C_enu_sensorToYpr) and the radar-frame angular velocity.
 GroundTruthPose GroundTruthAt(const Trajectory& trajectory, Time_us t_us);
+// The same row for another sensor rigidly mounted at T_radar_sensor (lidar_poses.csv,
+// camera_poses.csv): its position, ENU velocity, attitude and sensor-frame angular velocity.
+GroundTruthPose GroundTruthAt(const Trajectory& trajectory, Time_us t_us,
+                              const Matrix4d& T_radar_sensor);
 
 }  // namespace threedro::core::sim

@@ -111,6 +111,34 @@ TEST_F(DevkitPairing, ByIndexEqualsByTimeOnEveryRunOutputWithSkippedScans) {
   }
 }
 
+// The devkit's SE(3) benchmark: odometry_boreas3d has one row per lidar_poses.csv row, in the
+// applanix frame; by index (the default ground truth then: lidar poses cropped to the camera's
+// span, step 10) it scores as by time, and close to the radar-frame odometry/ by time.
+TEST_F(DevkitPairing, Boreas3dOutputMatchesTheLidarGroundTruthRowByRow) {
+  const auto lidar = core::ReadPosesCsv((Seq() / "applanix" / "lidar_poses.csv").string());
+  const auto pred = core::ReadOdometryTxt((Out() / "odometry_boreas3d" / (kSeq + ".txt")).string());
+  ASSERT_EQ(pred.size(), lidar.size());
+  for (size_t k = 0; k < pred.size(); ++k) ASSERT_EQ(pred[k].t_us, lidar[k].t_us) << "row " << k;
+  const fs::path by_index = dir_->path() / "b3d_index.csv";
+  const fs::path by_time = dir_->path() / "b3d_time.csv";
+  const ShellResult i = Evaluate(Out() / "odometry_boreas3d", "se3", "--pairing=index", by_index);
+  const ShellResult t =
+      Evaluate(Out() / "odometry_boreas3d", "se3", "--pairing=time --gt_poses=lidar", by_time);
+  ASSERT_EQ(i.code, 0) << i.err;
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(i.out.find("lidar_poses.csv in the applanix frame"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("prediction: 4 rows (2 before, 0 inside, 2 after"), std::string::npos)
+      << "the devkit's crop drops 2 rows at either end\n"
+      << i.out;
+  EXPECT_EQ(ReadText(by_index), ReadText(by_time));
+  const ShellResult r = Evaluate(Out() / "odometry", "se3", "", dir_->path() / "radar_se3.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double t_lidar = std::stod(CsvRows(by_index)[1][2]);
+  const double t_radar = std::stod(CsvRows(dir_->path() / "radar_se3.csv")[1][2]);
+  EXPECT_GT(t_lidar, 0.0);
+  EXPECT_NEAR(t_lidar, t_radar, 0.5 * t_radar) << "the same trajectory, judged in two frames";
+}
+
 // metrics.csv (run) and `evaluate --csv` give each variant's figures in the same units
 // (t in %, r in deg/100 m) and agree to metrics.csv's 10 significant digits.
 TEST_F(DevkitPairing, MetricsCsvAndEvaluateCsvAgreeInTheSameUnits) {

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/eval/odometry_evaluation.hpp"
+#include "core/io/csv_io.hpp"
 #include "core/io/sequence.hpp"
 #include "core/lie.hpp"
 #include "test_support.hpp"
@@ -33,6 +35,44 @@ std::string ReadAll(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// applanix/lidar_poses.csv (10 Hz) and camera_poses.csv, as a Boreas sequence has them: the lidar
+// rows are the trajectory's radar pose carried by the calibration's T_radar_lidar, their
+// velocities those of the lidar's own origin, and the devkit's crop to the camera's span keeps
+// rows [2, n - 2).
+TEST(Simulator, WritesLidarAndCameraPosesLikeTheDataset) {
+  testing::TempDir tmp;
+  const fs::path dir = tmp.path() / "boreas-sim";
+  const SimulatorConfig config = Short("suburbs", 2.0);
+  SimulateSequence(config, dir.string());
+  const auto radar = ReadPosesCsv((dir / "applanix" / "radar_poses.csv").string());
+  const auto lidar = ReadPosesCsv((dir / "applanix" / "lidar_poses.csv").string());
+  const auto camera = ReadPosesCsv((dir / "applanix" / "camera_poses.csv").string());
+  ASSERT_GE(lidar.size(), 20u);
+  EXPECT_EQ(lidar.front().t_us, radar.front().t_us - 293000);
+  EXPECT_LE(lidar.back().t_us, radar.back().t_us + 300000);
+  EXPECT_GT(lidar.back().t_us, radar.back().t_us + 200000);
+  for (size_t k = 1; k < lidar.size(); ++k) EXPECT_EQ(lidar[k].t_us - lidar[k - 1].t_us, 100000);
+  ASSERT_EQ(camera.size(), lidar.size() - 3);
+  EXPECT_EQ(camera.front().t_us, lidar[1].t_us + 20000);
+
+  const Simulation sim = BuildSimulation(config);
+  const Matrix4d T_radar_lidar = ReadCalibTxt((dir / "calib" / "T_radar_lidar.txt").string());
+  for (size_t k = 0; k < lidar.size(); ++k) {
+    const Matrix4d want =
+        GroundTruthAt(sim.trajectory, lidar[k].t_us).T_enu_sensor() * T_radar_lidar;
+    EXPECT_LT((lidar[k].T_enu_sensor() - want).cwiseAbs().maxCoeff(), 1e-6) << "row " << k;
+  }
+  // The lidar's ENU velocity is its own position's rate (lever arm included).
+  for (size_t k = 1; k + 1 < lidar.size(); ++k) {
+    const Eigen::Vector3d rate = (lidar[k + 1].p_enu_m - lidar[k - 1].p_enu_m) / 0.2;
+    EXPECT_LT((rate - lidar[k].v_enu_mps).norm(), 0.05) << "row " << k;
+  }
+  const GroundTruthRows g =
+      ReadGroundTruthRows(dir.string(), "boreas-sim", GroundTruthPoses::kLidar);
+  EXPECT_EQ(g.crop_begin, 2u);
+  EXPECT_EQ(g.crop_end, lidar.size() - 2);
 }
 
 TEST(Simulator, RoundTripThroughTheSequenceReader) {

@@ -78,6 +78,37 @@ TEST(PoseIntegrator, ConstantTwistMatchesClosedForm) {
   EXPECT_GT(res.num_steps, static_cast<int>(records.size()) * 40);
 }
 
+// Poses at arbitrary times (odometry_boreas3d's lidar times) lie on the same trajectory: at the
+// scan times they are the scan poses, between and beyond the scans the constant twist's.
+TEST(PoseIntegrator, PosesAtOtherTimesLieOnTheSameTrajectory) {
+  const Eigen::Vector3d v(8.0, 0.3, -0.1), w(0.01, -0.02, 0.3);
+  const auto records = MakeRecords(12, v);
+  const auto gyro = MakeGyro(kT0_us - 1'000'000, kT0_us + 5'000'000, w);
+  const auto scans = solvers::IntegrateVelocities(records, gyro);
+  std::vector<Time_us> query;
+  for (const auto& r : records) query.push_back(r.scan_us);
+  const std::vector<Matrix4d> at_scans = solvers::IntegrateAtTimes(records, gyro, query);
+  ASSERT_EQ(at_scans.size(), records.size());
+  for (size_t k = 0; k < records.size(); ++k) {
+    EXPECT_LT(MaxPoseError(at_scans[k], scans.T_0_k[k]), 1e-12) << "scan " << k;
+  }
+  // 10 Hz from 0.3 s before the first scan to 0.3 s after the last.
+  query.clear();
+  for (Time_us t = records.front().scan_us - 300'000 + 7'000; t <= records.back().scan_us + 300'000;
+       t += 100'000) {
+    query.push_back(t);
+  }
+  const std::vector<Matrix4d> T_0_q = solvers::IntegrateAtTimes(records, gyro, query);
+  ASSERT_EQ(T_0_q.size(), query.size());
+  for (size_t i = 0; i < query.size(); ++i) {
+    const double t_s = core::UsToS(query[i] - records.front().scan_us);
+    EXPECT_LT(MaxPoseError(T_0_q[i], ConstantTwist(v, w, t_s)), 1e-9) << "t = " << t_s << " s";
+  }
+  EXPECT_LT(T_0_q.front()(0, 3), -1.0) << "before scan 0: behind it";
+  // Queries far beyond the gyro are refused.
+  EXPECT_THROW(solvers::IntegrateAtTimes(records, gyro, {kT0_us - 3'000'000}), core::DataError);
+}
+
 TEST(PoseIntegrator, PaperFirstOrderStepIsCloseButNotExact) {
   const Eigen::Vector3d v(8.0, 0.0, 0.0), w(0.0, 0.0, 0.35);
   const auto records = MakeRecords(40, v);
