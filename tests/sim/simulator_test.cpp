@@ -170,7 +170,8 @@ TEST(Simulator, SameSeedSameBytesOtherSeedOtherBytes) {
     if (rel.parent_path() == "radar" && ReadAll(e.path()) != ReadAll(c / rel)) any_differs = true;
     ++files;
   }
-  EXPECT_EQ(files, 3u + 5u + 2u);  // 3 scans, imu, poses, 3 calib + 2 camera files
+  // 3 scans, imu, radar / lidar / camera poses, 3 calib + 2 camera files
+  EXPECT_EQ(files, 3u + 1u + 3u + 3u + 2u);
   EXPECT_TRUE(any_differs);
 }
 
