@@ -14,7 +14,7 @@ std::string FormatEvaluationTable(const EvaluationReport& report, bool per_lengt
 
 // `sequence,mode,t_err_percent,r_err_deg_per_100m,route`: one row per sequence and a final row
 // `average` (route column `all`). Rotation in deg/100 m, the unit of metrics.csv, report.md and
-// the paper tables (the devkit prints deg/m: divide by 100); full precision.
+// the paper tables (divide by 100 for the devkit's deg/m); full precision.
 std::string EvaluationCsv(const EvaluationReport& report);
 
 // `route,mode,num_sequences,t_err_percent,r_err_deg_per_100m`: one row per route and a final row
