@@ -120,7 +120,9 @@ std::string FaultsMarkdown(const RunFaultsConfig& config, const std::vector<Skip
          "poses (odometry/, odometry_no_vz/) integrated with the gyro across it, DRO's SE(2) "
          "pose (odometry_se2/) interpolated at constant twist between the neighbouring poses. "
          "The velocity errors leave bridged rows out; the odometry errors include them.\n\n";
-    for (const auto& s : skipped) o << "- `" << s.path << "` (" << s.stamp_us << ")\n";
+    for (const auto& s : skipped) {
+      o << "- row " << s.index << " (" << s.stamp_us << " us) bridged: " << s.error << "\n";
+    }
     o << "\n";
   }
   if (gaps > 0) {

@@ -104,6 +104,12 @@ TEST_F(RunFaultsTest, CorruptScanIsSkippedByDefaultAndBridged) {
   EXPECT_NE(report.find("## Faults"), std::string::npos);
   EXPECT_NE(report.find("Each keeps its row in every output, bridged"), std::string::npos)
       << report;
+  EXPECT_NE(report.find("- row " + std::to_string(scans.size() / 2) + " (" +
+                        std::to_string(StampOf(bad)) + " us) bridged: " + bad.string() +
+                        ": cannot decode PNG"),
+            std::string::npos)
+      << "report.md says which row was bridged and why\n"
+      << report;
   EXPECT_EQ(ReadText(CleanOut() / "report.md").find("## Faults"), std::string::npos)
       << "a clean run's report has no faults section";
 
