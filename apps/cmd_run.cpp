@@ -16,6 +16,7 @@
 #include "core/eval/route_table.hpp"
 #include "core/io/csv_io.hpp"
 #include "core/io/sequence.hpp"
+#include "solvers/bridged_scans.hpp"
 #include "solvers/dro_config.hpp"
 #include "solvers/dro_pipeline.hpp"
 #include "solvers/pose_integrator.hpp"
@@ -213,6 +214,15 @@ int RunDro() {
                       : "; without the Doppler term their speed along the travel is not observed")
               << "\n";
   }
+  // One row per radar frame in every output (the devkit pairs rows by index): each skipped scan
+  // gets a bridged row, flagged in the velocity log, the run log and report.md.
+  const size_t num_estimated = velocities.size();
+  if (!run.skipped.empty()) {
+    std::vector<core::Time_us> skipped_us;
+    for (const auto& k : run.skipped) skipped_us.push_back(k.stamp_us);
+    velocities = solvers::BridgeVelocityRecords(velocities, skipped_us);
+    poses = solvers::BridgeStampedPoses(poses, skipped_us);
+  }
   const fs::path out(FLAGS_out);
   // The SE(3) stage computes both variants before writing either, and runs before DRO's outputs
   // are written, so an error in it leaves no output behind. Without a gyro there is no SE(3).
@@ -224,11 +234,24 @@ int RunDro() {
     se3_us_per_scan =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_se3)
             .count() /
-        std::max<size_t>(1, velocities.size());
+        std::max<size_t>(1, num_estimated);
     log << "# SE(3) stage (both variants, incl. writing): " << se3_us_per_scan
         << " us/scan, vz model " << se3_config.vz.model << "\n";
+    if (!se3.boreas3d_poses.empty()) {
+      log << "# odometry_boreas3d: " << se3.boreas3d_poses.size()
+          << " rows at the applanix/lidar_poses.csv times, applanix frame\n";
+    }
   } else {
     std::cout << seq.name() << ": no IMU: SE(3) odometry skipped (DRO SE(2) only)\n";
+  }
+  // A devkit-SE(3) file of an earlier run in the same folder would pass for this run's.
+  if (se3.boreas3d_poses.empty()) {
+    const fs::path stale = out / "odometry_boreas3d" / (seq.name() + ".txt");
+    std::error_code ec;
+    if (fs::remove(stale, ec)) {
+      std::cerr << "warning: " << seq.name() << ": removed " << stale.string()
+                << " of an earlier run (this run writes none: no lidar_poses.csv or no IMU)\n";
+    }
   }
   core::WriteVelocityCsv((out / "velocities" / (seq.name() + ".csv")).string(), velocities);
   core::WriteOdometryTxt((out / "odometry_se2" / (seq.name() + ".txt")).string(), poses);
@@ -245,7 +268,7 @@ int RunDro() {
     in.velocities = velocities;
     in.velocities_with_vz = se3.velocities;
     in.vz_model = se3_config.vz.model;
-    in.timing.velocity_ms_per_scan = wall_s * 1e3 / std::max<size_t>(1, velocities.size());
+    in.timing.velocity_ms_per_scan = wall_s * 1e3 / std::max<size_t>(1, num_estimated);
     in.timing.integration_us_per_scan = se3_us_per_scan;
     const std::vector<solvers::RunSummary> runs = {solvers::EvaluateRun(in)};
     // As WriteRunReport, with the faults section (if any) appended to report.md.
@@ -269,7 +292,8 @@ int RunDro() {
               << " (applanix/radar_poses.csv): odometry written, no evaluation\n";
   }
   if (!run.skipped.empty() || (imu_gaps && !imu_gaps->long_gaps.empty())) {
-    std::cout << seq.name() << ": " << run.skipped.size() << " corrupt scans skipped, "
+    std::cout << seq.name() << ": " << run.skipped.size()
+              << " corrupt scans skipped (their rows bridged), "
               << (imu_gaps ? imu_gaps->long_gaps.size() : 0) << " long IMU gaps (see "
               << (out / "logs" / (seq.name() + "_dro.log")).string() << ")\n";
   }
@@ -277,9 +301,9 @@ int RunDro() {
     std::cout << seq.name() << ": " << displayed << " scans displayed -> " << FLAGS_display_dir
               << "\n";
   }
-  std::cout << seq.name() << ": " << velocities.size() << " scans, mode "
+  std::cout << seq.name() << ": " << num_estimated << " scans, mode "
             << solvers::DroModeName(dro.mode()) << ", " << degraded << " degraded, " << degenerate
-            << " degenerate, " << (wall_s > 0 ? velocities.size() / wall_s : 0.0) << " scans/s -> "
+            << " degenerate, " << (wall_s > 0 ? num_estimated / wall_s : 0.0) << " scans/s -> "
             << out.string() << "\n";
   return 0;
 }
