@@ -37,7 +37,7 @@
 # about the radar's z (down) axis from the calibration: the reference takes wz as that rate and reads
 # no calibration, and the simulator mounts its DMU z up, which fed it the yaw with the wrong sign
 # (its SE(2) drift read 22 %, its trajectory mirrored). Its doppler: max_range is capped at the
-# scans' last bin (it fails on shorter scans).
+# scans' last bin less 5 (on 2301-bin scans it still fails, with an index mismatch of 3 bins).
 # The reference runs with display and verbose output off, one thread, under nice. Its lateral
 # Doppler bias prior (0.11 m/s, the real radar's) and its online estimate are off, as threedro's
 # is, because the simulated radar has none.
@@ -189,6 +189,7 @@ run_reference() {
   t1="$(date +%s.%N)"
   if ((status != 0)); then
     tail -n 5 "$dir.log" >&2
+    rm -rf "$scratch"
     die "the reference failed ($status) on $seq in mode $mode: see $dir.log"
   fi
   mkdir -p "$dir"
