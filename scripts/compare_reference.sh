@@ -37,7 +37,7 @@
 # about the radar's z (down) axis from the calibration: the reference takes wz as that rate and reads
 # no calibration, and the simulator mounts its DMU z up, which fed it the yaw with the wrong sign
 # (its SE(2) drift read 22 %, its trajectory mirrored). Its doppler: max_range is capped at the
-# scans' last bin less 5 (on 2301-bin scans it still fails, with an index mismatch of 3 bins).
+# scans' last bin, less the columns it drops for its range offset (it fails on shorter scans).
 # The reference runs with display and verbose output off, one thread, under nice. Its lateral
 # Doppler bias prior (0.11 m/s, the real radar's) and its online estimate are off, as threedro's
 # is, because the simulated radar has none.
@@ -142,12 +142,15 @@ c["data"]["data_path"] = sys.argv[2]
 c["log"].update(display=False, verbose=False, save_images=False)
 c["estimation"]["vy_bias_prior"] = 0.0
 # The reference sizes its Doppler arrays from doppler: max_range and fails on scans that end
-# before it: cap it at the scan's last bin (less the GP's 4 bins).
+# before it: cap it at the scan's last bin, less the columns it drops for a negative
+# radar: range_offset and a margin of 5.
 import glob, cv2
 pngs = sorted(glob.glob(sys.argv[3] + "/radar/*.png"))
 if pngs:
+    res = 0.04381
     bins = cv2.imread(pngs[0], cv2.IMREAD_GRAYSCALE).shape[1] - 11
-    c["doppler"]["max_range"] = min(float(c["doppler"]["max_range"]), (bins - 5) * 0.04381)
+    dropped = int(round(max(0.0, -float(c["radar"].get("range_offset", 0.0))) / res))
+    c["doppler"]["max_range"] = min(float(c["doppler"]["max_range"]), (bins - dropped - 5) * res)
 c["estimation"]["estimate_doppler_vy_bias"] = False
 print(yaml.safe_dump(c, sort_keys=True), end="")
 EOF
