@@ -18,15 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // Each step 1 % too long: a non-zero error that depends on which rows pair.
 std::vector<StampedPose> Scaled(const std::vector<GroundTruthPose>& gt) {
   std::vector<StampedPose> out;
@@ -94,7 +85,7 @@ TEST(IndexPairing, AShortPredictionFailsWhereTheDevkitFails) {
   const auto gt = testing::MakeGroundTruth(500);
   auto pred = Scaled(gt);
   pred.resize(450);
-  const std::string msg = ErrorOf([&] {
+  const std::string msg = testing::ErrorOf([&] {
     EvaluateSequence(RadarGroundTruth(gt, "gt.csv"), pred,
                      Options(OdometryMode::kSE2, RowPairing::kIndex), "pred.txt");
   });
@@ -214,7 +205,7 @@ TEST_F(LidarGroundTruth, ExactApplanixPredictionOfEveryLidarRowHasNoError) {
 
 TEST_F(LidarGroundTruth, MissingFilesAndSe2AreErrors) {
   fs::remove(seq_ / "applanix" / "camera_poses.csv");
-  const std::string msg = ErrorOf(
+  const std::string msg = testing::ErrorOf(
       [&] { ReadGroundTruthRows(dir_.path().string(), "seq-l", GroundTruthPoses::kLidar); });
   EXPECT_NE(msg.find((seq_ / "applanix" / "camera_poses.csv").string()), std::string::npos) << msg;
   EvaluationRequest r;

@@ -32,15 +32,6 @@ std::vector<StampedPose> ScaledPrediction(const std::vector<GroundTruthPose>& gt
   return out;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 using testing::ReadText;
 
 TEST(OdometryEvaluation, PerfectPredictionHasNoError) {
@@ -103,14 +94,14 @@ TEST(OdometryEvaluation, TooFewMatchesOrTooShortIsAnError) {
   auto shifted = testing::PerfectPrediction(gt);
   for (auto& p : shifted) p.t_us += 1;
   EvaluationOptions opt;
-  std::string msg = ErrorOf([&] { EvaluateSequence(gt, shifted, opt, "run/seq.txt"); });
+  std::string msg = testing::ErrorOf([&] { EvaluateSequence(gt, shifted, opt, "run/seq.txt"); });
   EXPECT_NE(msg.find("run/seq.txt"), std::string::npos) << msg;
   EXPECT_NE(msg.find("0 of 600"), std::string::npos) << msg;
   opt.match_tolerance_us = 1;  // within the tolerance they pair again
   EXPECT_LT(EvaluateSequence(gt, shifted, opt).stats.t_err_percent, 1e-9);
 
   const std::vector<GroundTruthPose> short_gt(gt.begin(), gt.begin() + 30);  // 72.5 m
-  msg = ErrorOf([&] {
+  msg = testing::ErrorOf([&] {
     EvaluateSequence(short_gt, testing::PerfectPrediction(short_gt), {}, "run/short.txt");
   });
   EXPECT_NE(msg.find("run/short.txt"), std::string::npos) << msg;
@@ -240,12 +231,12 @@ TEST_F(EvaluationOnDisk, EvaluatesEveryPredictionFile) {
 TEST_F(EvaluationOnDisk, ErrorsNameTheFile) {
   EvaluationRequest r = Request(OdometryMode::kSE3);
   r.sequences = {"seq-a", "seq-c"};
-  std::string msg = ErrorOf([&] { RunEvaluation(r); });
+  std::string msg = testing::ErrorOf([&] { RunEvaluation(r); });
   EXPECT_NE(msg.find((pred_ / "seq-c.txt").string()), std::string::npos) << msg;
   EXPECT_NE(msg.find("missing prediction"), std::string::npos) << msg;
 
   fs::remove(root_ / "seq-b" / "applanix" / "radar_poses.csv");
-  msg = ErrorOf([&] { RunEvaluation(Request(OdometryMode::kSE3)); });
+  msg = testing::ErrorOf([&] { RunEvaluation(Request(OdometryMode::kSE3)); });
   EXPECT_NE(msg.find((root_ / "seq-b" / "applanix" / "radar_poses.csv").string()),
             std::string::npos)
       << msg;
@@ -253,7 +244,7 @@ TEST_F(EvaluationOnDisk, ErrorsNameTheFile) {
 
   std::ofstream(pred_ / "seq-a.txt", std::ios::app) << "123 not a pose\n";
   r.sequences = {"seq-a"};
-  msg = ErrorOf([&] { RunEvaluation(r); });
+  msg = testing::ErrorOf([&] { RunEvaluation(r); });
   EXPECT_NE(msg.find((pred_ / "seq-a.txt").string()), std::string::npos) << msg;
 
   r.pred_dir = (dir_.path() / "nothing").string();
@@ -261,7 +252,7 @@ TEST_F(EvaluationOnDisk, ErrorsNameTheFile) {
   fs::create_directories(dir_.path() / "empty");
   r.pred_dir = (dir_.path() / "empty").string();
   r.sequences.clear();
-  msg = ErrorOf([&] { RunEvaluation(r); });
+  msg = testing::ErrorOf([&] { RunEvaluation(r); });
   EXPECT_NE(msg.find("no <sequence>.txt"), std::string::npos) << msg;
 }
 
