@@ -113,7 +113,9 @@ target_link_libraries(threedro_api PUBLIC Eigen3::Eigen
 add_library(threedro::threedro ALIAS threedro_api)
 
 file(GLOB THREEDRO_APP_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
-add_executable(threedro ${THREEDRO_APP_SRCS})
+# `simulate` maps its flags onto the simulator with the public Simulate's own function (compiled
+# in here too: the binary does not link libthreedro, docs/api.md).
+add_executable(threedro ${THREEDRO_APP_SRCS} apps/api/simulator_config.cpp)
 target_compile_options(threedro PRIVATE ${THREEDRO_WARNINGS})
 target_link_libraries(threedro PRIVATE threedro_batch threedro_run threedro_solvers threedro_sim threedro_eval threedro_io
                       threedro_core yaml-cpp gflags)

@@ -2,15 +2,17 @@
 // its scans optionally in the RADIATE or MulRan layout (--layout).
 #include <gflags/gflags.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <thread>
 
+#include "apps/api/simulator_config.hpp"
 #include "apps/command.hpp"
 #include "apps/common_flags.hpp"
-#include "core/error.hpp"
 #include "core/sim/simulator.hpp"
 
 DEFINE_string(trajectory, "", "simulate: a real Boreas applanix/radar_poses.csv to drive along");
@@ -80,60 +82,65 @@ DEFINE_double(range_offset_m, std::nan(""), "simulate: range offset [m] (default
 
 namespace {
 
-int RunSimulate() {
-  using threedro::core::sim::SimulatorConfig;
-  if (!(FLAGS_duration_s >= 0.0) || !(FLAGS_start_s >= 0.0)) {
-    throw threedro::core::ConfigError("simulate: --start_s and --duration_s must be >= 0");
-  }
-  if (FLAGS_threads < 1) throw threedro::core::ConfigError("simulate: --threads must be >= 1");
-  SimulatorConfig c;
-  c.trajectory_csv = FLAGS_trajectory;
-  c.route = FLAGS_route;
-  c.scene = FLAGS_scene;
-  c.start_s = FLAGS_start_s;
-  c.duration_s = FLAGS_duration_s;
-  c.max_range_m = FLAGS_max_range_m;
-  c.radar = FLAGS_radar;
-  c.tilt_deg = FLAGS_tilt_deg;
-  c.moving_vehicles = FLAGS_moving_vehicles;
-  c.seed = static_cast<std::uint64_t>(FLAGS_seed);
-  c.overwrite = FLAGS_overwrite;
-  c.layout = FLAGS_layout;
-  c.resolution_m = FLAGS_resolution_m;
-  c.range_offset_m = FLAGS_range_offset_m;
-  c.imu.dropout_probability = FLAGS_imu_dropout;
-  c.noise_range_correlation = FLAGS_noise_range_correlation;
-  // The preset, then every error flag given on the command line.
-  c.sensor_errors = threedro::core::sim::SensorErrorPreset(FLAGS_sensor_errors);
-  // Explicitly set on the command line. gflags also counts a flag whose value differs from its
-  // default as set, and a NaN default never equals itself: a NaN still at its NaN default is
-  // not given.
-  auto given = [](const char* name) {
-    const gflags::CommandLineFlagInfo info = gflags::GetCommandLineFlagInfoOrDie(name);
-    return !info.is_default && !(info.current_value == "nan" && info.default_value == "nan");
-  };
-  threedro::core::sim::SensorErrors& e = c.sensor_errors;
-  if (given("doppler_c_corr")) e.doppler_c_corr = FLAGS_doppler_c_corr;
-  if (given("doppler_vy_bias_mps")) e.doppler_vy_bias_mps = FLAGS_doppler_vy_bias_mps;
-  if (given("range_scale_error")) e.range_scale_error = FLAGS_range_scale_error;
-  if (given("radar_time_offset_ms")) e.radar_time_offset_ms = FLAGS_radar_time_offset_ms;
-  if (given("mount_yaw_error_deg")) e.mount_yaw_error_deg = FLAGS_mount_yaw_error_deg;
-  if (given("gyro_bias_dps")) e.gyro_bias_dps = FLAGS_gyro_bias_dps;
-  // The realism preset, then every realism flag given on the command line.
-  threedro::core::sim::ApplyRealismPreset(FLAGS_realism, &c);
-  if (given("noise_range_correlation")) c.noise_range_correlation = FLAGS_noise_range_correlation;
-  threedro::core::sim::Realism& re = c.realism;
-  if (given("facade_texture")) re.facade_texture = FLAGS_facade_texture;
-  if (given("multipath")) re.multipath_ghosts = FLAGS_multipath;
-  if (given("range_sidelobes")) re.range_sidelobes = FLAGS_range_sidelobes;
-  if (given("down_chirp_gain_db")) re.down_chirp_gain_db = FLAGS_down_chirp_gain_db;
-  if (given("range_response_bins")) re.range_response_bins = FLAGS_range_response_bins;
-  if (given("phase_noise_range_m")) re.phase_noise_range_m = FLAGS_phase_noise_range_m;
-  if (given("near_floor_db")) re.near_floor_db = FLAGS_near_floor_db;
-  if (given("near_floor_range_m")) re.near_floor_range_m = FLAGS_near_floor_range_m;
+// Explicitly set on the command line. gflags also counts a flag whose value differs from its
+// default as set, and a NaN default never equals itself: a NaN still at its NaN default is not
+// given.
+bool Given(const char* name) {
+  const gflags::CommandLineFlagInfo info = gflags::GetCommandLineFlagInfoOrDie(name);
+  return !info.is_default && !(info.current_value == "nan" && info.default_value == "nan");
+}
+
+template <typename T>
+std::optional<T> IfGiven(const char* name, T value) {
+  return Given(name) ? std::optional<T>(value) : std::nullopt;
+}
+
+// The flags as the public options; threedro::api::ToSimulatorConfig maps them onto the simulator
+// as threedro::Simulate does.
+threedro::SimulationOptions OptionsFromFlags() {
+  threedro::SimulationOptions o;
+  o.trajectory_csv = FLAGS_trajectory;
+  o.route = FLAGS_route;
+  o.scene = FLAGS_scene;
+  o.start_s = FLAGS_start_s;
+  o.duration_s = FLAGS_duration_s;
+  o.seed = static_cast<std::uint64_t>(FLAGS_seed);
+  o.moving_vehicles = FLAGS_moving_vehicles;
+  o.radar = FLAGS_radar;
+  o.max_range_m = FLAGS_max_range_m;
+  o.resolution_m = FLAGS_resolution_m;
+  o.range_offset_m = IfGiven("range_offset_m", FLAGS_range_offset_m);
+  o.tilt_deg = IfGiven("tilt_deg", FLAGS_tilt_deg);
+  o.layout = FLAGS_layout;
+  o.imu_dropout = FLAGS_imu_dropout;
+  o.overwrite = FLAGS_overwrite;
   // Use both cores unless told otherwise.
-  const bool threads_default = gflags::GetCommandLineFlagInfoOrDie("threads").is_default;
-  c.threads = threads_default ? std::max(2u, std::thread::hardware_concurrency()) : FLAGS_threads;
+  o.threads = Given("threads")
+                  ? FLAGS_threads
+                  : static_cast<int>(std::max(2u, std::thread::hardware_concurrency()));
+  o.sensor_errors = FLAGS_sensor_errors;
+  o.doppler_c_corr = IfGiven("doppler_c_corr", FLAGS_doppler_c_corr);
+  o.doppler_vy_bias_mps = IfGiven("doppler_vy_bias_mps", FLAGS_doppler_vy_bias_mps);
+  o.range_scale_error = IfGiven("range_scale_error", FLAGS_range_scale_error);
+  o.radar_time_offset_ms = IfGiven("radar_time_offset_ms", FLAGS_radar_time_offset_ms);
+  o.mount_yaw_error_deg = IfGiven("mount_yaw_error_deg", FLAGS_mount_yaw_error_deg);
+  o.gyro_bias_dps = IfGiven("gyro_bias_dps", FLAGS_gyro_bias_dps);
+  o.realism = FLAGS_realism;
+  o.noise_range_correlation = IfGiven("noise_range_correlation", FLAGS_noise_range_correlation);
+  o.facade_texture = IfGiven("facade_texture", FLAGS_facade_texture);
+  o.multipath = IfGiven("multipath", FLAGS_multipath);
+  o.range_sidelobes = IfGiven("range_sidelobes", FLAGS_range_sidelobes);
+  o.down_chirp_gain_db = IfGiven("down_chirp_gain_db", FLAGS_down_chirp_gain_db);
+  o.range_response_bins = IfGiven("range_response_bins", FLAGS_range_response_bins);
+  o.phase_noise_range_m = IfGiven("phase_noise_range_m", FLAGS_phase_noise_range_m);
+  o.near_floor_db = IfGiven("near_floor_db", FLAGS_near_floor_db);
+  o.near_floor_range_m = IfGiven("near_floor_range_m", FLAGS_near_floor_range_m);
+  return o;
+}
+
+int RunSimulate() {
+  const threedro::core::sim::SimulatorConfig c =
+      threedro::api::ToSimulatorConfig(OptionsFromFlags());
 
   const auto start = std::chrono::steady_clock::now();
   auto bar = [&](size_t done, size_t total) {

@@ -9,8 +9,12 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
 
 #include "threedro/threedro.hpp"
 
@@ -63,6 +67,122 @@ class SequenceStream {
   size_t scan_ = 0, imu_ = 0, imu_until_ = 0;
   std::unique_ptr<RadarScan> pending_;
 };
+
+// simulate()'s keywords: each sets the SimulationOptions field of its name. A value of the wrong
+// type is a TypeError naming the keyword (a bool is no number, a number no bool); None leaves an
+// optional field unset, i.e. at the preset's or the model's value.
+template <typename T>
+T KeywordValue(const char* name, py::handle v) {
+  const char* want = "a number";
+  bool ok = !py::isinstance<py::bool_>(v) && !py::isinstance<py::str>(v);
+  if constexpr (std::is_same_v<T, bool>) {
+    want = "a bool";
+    ok = py::isinstance<py::bool_>(v);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    want = "a str";
+    ok = py::isinstance<py::str>(v);
+  } else if constexpr (std::is_integral_v<T>) {
+    want = std::is_unsigned_v<T> ? "a non-negative int" : "an int";
+  }
+  if (ok) {
+    try {
+      return v.cast<T>();
+    } catch (const py::cast_error&) {
+    }
+  }
+  throw py::type_error(std::string("simulate(): ") + name + " must be " + want + ", got " +
+                       std::string(py::repr(v)));
+}
+
+template <typename T>
+void AssignKeyword(T* field, const char* name, py::handle v) {
+  *field = KeywordValue<T>(name, v);
+}
+
+template <typename T>
+void AssignKeyword(std::optional<T>* field, const char* name, py::handle v) {
+  if (v.is_none()) {
+    field->reset();
+  } else {
+    *field = KeywordValue<T>(name, v);
+  }
+}
+
+struct SimulateKeyword {
+  const char* name;
+  std::function<void(SimulationOptions*, py::handle)> assign;
+};
+
+template <typename T>
+SimulateKeyword MakeKeyword(const char* name, T SimulationOptions::*field) {
+  return {name, [name, field](SimulationOptions* o, py::handle v) {
+            AssignKeyword(&(o->*field), name, v);
+          }};
+}
+
+const std::vector<SimulateKeyword>& SimulateKeywords() {
+#define THREEDRO_KEYWORD(field) MakeKeyword(#field, &SimulationOptions::field)
+  static const std::vector<SimulateKeyword> keywords = {
+      THREEDRO_KEYWORD(trajectory_csv),
+      THREEDRO_KEYWORD(route),
+      THREEDRO_KEYWORD(scene),
+      THREEDRO_KEYWORD(start_s),
+      THREEDRO_KEYWORD(duration_s),
+      THREEDRO_KEYWORD(seed),
+      THREEDRO_KEYWORD(moving_vehicles),
+      THREEDRO_KEYWORD(radar),
+      THREEDRO_KEYWORD(max_range_m),
+      THREEDRO_KEYWORD(resolution_m),
+      THREEDRO_KEYWORD(range_offset_m),
+      THREEDRO_KEYWORD(tilt_deg),
+      THREEDRO_KEYWORD(layout),
+      THREEDRO_KEYWORD(imu_dropout),
+      THREEDRO_KEYWORD(overwrite),
+      THREEDRO_KEYWORD(threads),
+      THREEDRO_KEYWORD(sensor_errors),
+      THREEDRO_KEYWORD(doppler_c_corr),
+      THREEDRO_KEYWORD(doppler_vy_bias_mps),
+      THREEDRO_KEYWORD(range_scale_error),
+      THREEDRO_KEYWORD(radar_time_offset_ms),
+      THREEDRO_KEYWORD(mount_yaw_error_deg),
+      THREEDRO_KEYWORD(gyro_bias_dps),
+      THREEDRO_KEYWORD(realism),
+      THREEDRO_KEYWORD(noise_range_correlation),
+      THREEDRO_KEYWORD(facade_texture),
+      THREEDRO_KEYWORD(multipath),
+      THREEDRO_KEYWORD(range_sidelobes),
+      THREEDRO_KEYWORD(down_chirp_gain_db),
+      THREEDRO_KEYWORD(range_response_bins),
+      THREEDRO_KEYWORD(phase_noise_range_m),
+      THREEDRO_KEYWORD(near_floor_db),
+      THREEDRO_KEYWORD(near_floor_range_m),
+  };
+#undef THREEDRO_KEYWORD
+  return keywords;
+}
+
+std::string SimulateKeywordList() {
+  std::string list;
+  for (const SimulateKeyword& k : SimulateKeywords())
+    list += (list.empty() ? "" : ", ") + std::string(k.name);
+  return list;
+}
+
+SimulationOptions SimulationOptionsFromKeywords(const py::kwargs& kwargs) {
+  SimulationOptions o;
+  for (const auto& item : kwargs) {
+    const std::string key = py::str(item.first);
+    const std::vector<SimulateKeyword>& keywords = SimulateKeywords();
+    const auto k = std::find_if(keywords.begin(), keywords.end(),
+                                [&](const SimulateKeyword& kw) { return key == kw.name; });
+    if (k == keywords.end()) {
+      throw py::type_error("simulate() got an unexpected keyword argument '" + key +
+                           "' (keywords: " + SimulateKeywordList() + ")");
+    }
+    k->assign(&o, item.second);
+  }
+  return o;
+}
 
 }  // namespace
 }  // namespace threedro
@@ -362,24 +482,15 @@ PYBIND11_MODULE(threedro, m) {
       "KITTI errors of every <sequence>.txt in pred_dir, as the Boreas devkit computes them; the "
       "last entry ('all') is the devkit's overall figure.");
 
+  static const std::string simulate_doc =
+      "simulate(out_dir, **keywords): writes a simulated Boreas-RT sequence folder, as `threedro "
+      "simulate` with the flags of the same names (trajectory_csv is --trajectory); returns "
+      "(scans, IMU samples). Keywords: " +
+      SimulateKeywordList() + ". docs/python.md";
   m.def(
       "simulate",
-      [](const std::string& out_dir, const std::string& trajectory_csv, const std::string& route,
-         const std::string& scene, double start_s, double duration_s, std::uint64_t seed,
-         double max_range_m, const std::string& radar, bool moving_vehicles, bool overwrite,
-         int threads) {
-        SimulationOptions o;
-        o.trajectory_csv = trajectory_csv;
-        o.route = route;
-        o.scene = scene;
-        o.start_s = start_s;
-        o.duration_s = duration_s;
-        o.seed = seed;
-        o.max_range_m = max_range_m;
-        o.radar = radar;
-        o.moving_vehicles = moving_vehicles;
-        o.overwrite = overwrite;
-        o.threads = threads;
+      [](const std::string& out_dir, const py::kwargs& kwargs) {
+        const SimulationOptions o = SimulationOptionsFromKeywords(kwargs);
         SimulationSummary s;
         {
           py::gil_scoped_release release;
@@ -387,10 +498,5 @@ PYBIND11_MODULE(threedro, m) {
         }
         return py::make_tuple(s.num_scans, s.num_imu_samples);
       },
-      py::arg("out_dir"), py::arg("trajectory_csv") = "", py::arg("route") = "loop",
-      py::arg("scene") = "suburbs", py::arg("start_s") = 0.0, py::arg("duration_s") = 0.0,
-      py::arg("seed") = 1, py::arg("max_range_m") = 100.0, py::arg("radar") = "rt",
-      py::arg("moving_vehicles") = true, py::arg("overwrite") = false, py::arg("threads") = 2,
-      "Writes a simulated Boreas-RT sequence folder (as `threedro simulate`); returns (scans, IMU "
-      "samples).");
+      py::arg("out_dir"), simulate_doc.c_str());
 }

@@ -3,6 +3,7 @@ copies, errors as Python exceptions carrying the C++ message. Run by ctest (test
 with PYTHONPATH at the built module and THREEDRO_BIN at the CLI."""
 import csv
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -94,6 +95,77 @@ class Bindings(unittest.TestCase):
             seq.scan(len(seq))
         with self.assertRaisesRegex(RuntimeError, "segment|short|fewer"):
             threedro.evaluate(os.path.join(self.out, "odometry_se2"), self.tmp.name)
+
+
+def files_below(root):
+    """Every file below root, by its relative path, with its bytes."""
+    out = {}
+    for d, _, names in os.walk(root):
+        for n in names:
+            path = os.path.join(d, n)
+            with open(path, "rb") as f:
+                out[os.path.relpath(path, root)] = f.read()
+    return out
+
+
+class Simulate(unittest.TestCase):
+    """threedro.simulate against `threedro simulate`: the keywords are the CLI's flags."""
+
+    SHORT = dict(route="loop", start_s=12.0, duration_s=0.75, max_range_m=40.0)
+    SHORT_FLAGS = ["--route", "loop", "--start_s", "12", "--duration_s", "0.75",
+                   "--max_range_m", "40", "--progress=false"]
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self.tmp.cleanup)
+
+    def path(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    def test_road_realism_in_the_canyon_equals_the_cli_bit_for_bit(self):
+        scans, imu = threedro.simulate(self.path("py"), realism="road", scene="urban_canyon",
+                                       range_sidelobes=False, **self.SHORT)
+        self.assertEqual(scans, 3)
+        self.assertGreater(imu, 0)
+        subprocess.run([BIN, "simulate", "--out", self.path("cli"), "--realism", "road",
+                        "--scene", "urban_canyon", "--range_sidelobes=false"] + self.SHORT_FLAGS,
+                       check=True, capture_output=True)
+        py, cli = files_below(self.path("py")), files_below(self.path("cli"))
+        self.assertEqual(sorted(py), sorted(cli))
+        for rel in py:
+            self.assertTrue(py[rel] == cli[rel], rel + " differs")
+        # The keywords reached the scans: without them the scans differ.
+        threedro.simulate(self.path("plain"), scene="urban_canyon", **self.SHORT)
+        plain = files_below(self.path("plain"))
+        self.assertEqual(sorted(rel for rel in py if py[rel] != plain[rel]),
+                         sorted(rel for rel in py if rel.startswith("radar" + os.sep)))
+
+    def test_every_cli_flag_is_a_keyword_of_its_type(self):
+        help_text = subprocess.run([BIN, "simulate", "--help"], capture_output=True,
+                                   text=True).stdout
+        flags = set(re.findall(r"^  --(\w+) \(", help_text, re.M))
+        self.assertIn("near_floor_range_m", flags)
+        flags -= {"out", "progress"}  # out_dir is the argument; no progress bar in Python
+        for flag in sorted(flags):
+            keyword = "trajectory_csv" if flag == "trajectory" else flag
+            with self.assertRaisesRegex(TypeError, "simulate\\(\\): " + keyword + " must be ",
+                                        msg=flag):
+                threedro.simulate(self.path("x"), **{keyword: object()})
+
+    def test_a_bad_keyword_name_or_value_raises_with_the_message(self):
+        with self.assertRaisesRegex(TypeError, "unexpected keyword argument 'no_such_option'"):
+            threedro.simulate(self.path("x"), no_such_option=1, **self.SHORT)
+        with self.assertRaisesRegex(TypeError, "facade_texture must be a bool"):
+            threedro.simulate(self.path("x"), facade_texture=1, **self.SHORT)
+        with self.assertRaisesRegex(ValueError, "--realism must be none or road, got 'city'"):
+            threedro.simulate(self.path("x"), realism="city", **self.SHORT)
+        with self.assertRaisesRegex(ValueError, "unknown scene 'moon'"):
+            threedro.simulate(self.path("x"), scene="moon", **self.SHORT)
+        with self.assertRaisesRegex(ValueError, "--sensor_errors must be none or dataset"):
+            threedro.simulate(self.path("x"), sensor_errors="road", **self.SHORT)
+        with self.assertRaisesRegex(ValueError, "--near_floor_db must be a finite number"):
+            threedro.simulate(self.path("x"), near_floor_db=float("nan"), **self.SHORT)
+        self.assertFalse(os.path.exists(self.path("x")))
 
 
 if __name__ == "__main__":
