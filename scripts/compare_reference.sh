@@ -27,6 +27,11 @@
 #                  one folder per hash of the scan and IMU files, the reference's files, its
 #                  rendered config (less the data path), the seed and this script's patch steps;
 #                  only a case whose hash changed runs again
+#   LATERAL_BIAS   zero (default): the reference's lateral Doppler bias prior and its online
+#                  estimate off, and threedro's vy_bias_prior 0, for a radar without that bias (the
+#                  default simulation); config: both keep their configuration's (the reference's
+#                  0.11 m/s prior and online estimate, data/config/boreas_rt.yaml's 0.11 m/s
+#                  prior), for a radar that has it (real, or simulated with --sensor_errors dataset)
 #   WORK           keep threedro's runs and the evaluations here (default: a temporary folder)
 #   CACHED_ONLY=1  run no reference: a case without cached outputs gets a "not run" row
 #
@@ -38,9 +43,9 @@
 # no calibration, and the simulator mounts its DMU z up, which fed it the yaw with the wrong sign
 # (its SE(2) drift read 22 %, its trajectory mirrored). Its doppler: max_range is capped at the
 # scans' last bin, less the columns it drops for its range offset (it fails on shorter scans).
-# The reference runs with display and verbose output off, one thread, under nice. Its lateral
-# Doppler bias prior (0.11 m/s, the real radar's) and its online estimate are off, as threedro's
-# is, because the simulated radar has none.
+# The reference runs with display and verbose output off, one thread, under nice. With
+# LATERAL_BIAS=zero its lateral Doppler bias prior (0.11 m/s, the real radar's) and its online
+# estimate are off, as threedro's prior is, because the default simulated radar has none.
 # Prints the Markdown table to stdout; exits non-zero, saying what is missing, when anything is.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -50,6 +55,7 @@ bin="$build/bin/threedro"
 py="${PYTHON:-/usr/bin/python3}"
 modes="${REF_MODES:-gd}"
 tmode="${THREEDRO_MODE:-dro-gd}"
+lateral="${LATERAL_BIAS:-zero}"
 seed_mode="${REF_SEED:-auto}"
 cache="${CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/threedro/reference}"
 patch_version="long-index-1;seed-1;radar-yaw-dmu-1;range-cap-1"
@@ -81,6 +87,7 @@ for m in $modes; do
   [[ $m == gd || $m == d ]] || missing+=("REF_MODES: unknown mode '$m' (gd, d)")
 done
 [[ $seed_mode == auto || $seed_mode == off ]] || missing+=("REF_SEED: '$seed_mode' (auto, off)")
+[[ $lateral == zero || $lateral == config ]] || missing+=("LATERAL_BIAS: '$lateral' (zero, config)")
 if ((${#missing[@]})); then
   printf 'compare_reference: %s\n' "${missing[@]}" >&2
   exit 2
@@ -133,14 +140,16 @@ cpu_seconds() {
 
 # Renders the reference's config for one sequence and mode to stdout.
 render_config() {
-  "$py" - "$DRO_SRC/config_dro_$1.yaml" "$2" "$3" <<'EOF'
+  "$py" - "$DRO_SRC/config_dro_$1.yaml" "$2" "$3" "$lateral" <<'EOF'
 import sys, yaml
 with open(sys.argv[1]) as f:
     c = yaml.safe_load(f)
 c["data"]["multi_sequence"] = False
 c["data"]["data_path"] = sys.argv[2]
 c["log"].update(display=False, verbose=False, save_images=False)
-c["estimation"]["vy_bias_prior"] = 0.0
+if sys.argv[4] == "zero":
+    c["estimation"]["vy_bias_prior"] = 0.0
+    c["estimation"]["estimate_doppler_vy_bias"] = False
 # The reference sizes its Doppler arrays from doppler: max_range and fails on scans that end
 # before it: cap it at the scan's last bin, less the columns it drops for a negative
 # radar: range_offset and a margin of 5.
@@ -151,7 +160,6 @@ if pngs:
     bins = cv2.imread(pngs[0], cv2.IMREAD_GRAYSCALE).shape[1] - 11
     dropped = int(round(max(0.0, -float(c["radar"].get("range_offset", 0.0))) / res))
     c["doppler"]["max_range"] = min(float(c["doppler"]["max_range"]), (bins - dropped - 5) * res)
-c["estimation"]["estimate_doppler_vy_bias"] = False
 print(yaml.safe_dump(c, sort_keys=True), end="")
 EOF
 }
@@ -218,8 +226,16 @@ evaluate() {  # $1 pred se2 dir, $2 velocity dir (or -), $3 gt root, $4 name, $5
 
 results="$work/results.tsv"
 : > "$results"
-sed 's/vy_bias_prior: 0.11/vy_bias_prior: 0.0/' "$root/data/config/boreas_rt.yaml" > "$work/threedro.yaml"
-grep -q "vy_bias_prior: 0.0" "$work/threedro.yaml" || die "data/config/boreas_rt.yaml: no vy_bias_prior to zero"
+tnote=""
+rnote=""
+if [[ $lateral == zero ]]; then
+  sed 's/vy_bias_prior: 0.11/vy_bias_prior: 0.0/' "$root/data/config/boreas_rt.yaml" > "$work/threedro.yaml"
+  grep -q "vy_bias_prior: 0.0" "$work/threedro.yaml" || die "data/config/boreas_rt.yaml: no vy_bias_prior to zero"
+else
+  cp "$root/data/config/boreas_rt.yaml" "$work/threedro.yaml"
+  tnote="vy_bias_prior $(awk '$1 == "vy_bias_prior:" { print $2; exit }' "$work/threedro.yaml") m/s"
+  rnote="its lateral Doppler bias prior and online estimate on"
+fi
 case_no=0
 for seq in "$@"; do
   seq="$(cd "$seq" && pwd)"
@@ -249,7 +265,7 @@ for seq in "$@"; do
   nscans="$(ls "$seq/radar" | wc -l)"
   evaluate "$tout/odometry_se2" "$tout/velocities" "$gt_root" "$name" se2 "$tout.se2.txt"
   evaluate "$tout/odometry" - "$gt_root" "$name" se3 "$tout.se3.txt"
-  printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$seq" "threedro $tmode" "" \
+  printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$seq" "threedro $tmode" "$tnote" \
     "$(awk -v w="$(cat "$tout.cpu")" -v n="$nscans" 'BEGIN { printf "%.4f", w / n }')" \
     "$tout.se2.txt" "$tout.se3.txt" >> "$results"
   # the reference
@@ -273,7 +289,7 @@ for seq in "$@"; do
     evaluate "$rout/odometry_se2" "$rout/velocities" "$gt_root" "$name" se2 "$rout.se2.txt"
     # The reference is planar: its SE(2) poses judged in SE(3), as the 3DRO paper does.
     evaluate "$rout/odometry_se2" - "$gt_root" "$name" se3 "$rout.se3.txt"
-    printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$seq" "reference $mode" "${note:+$note; }cache $key" \
+    printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$seq" "reference $mode" "${rnote:+$rnote; }${note:+$note; }cache $key" \
       "$(awk -v w="$(cat "$dir/cpu_s")" -v n="$nscans" 'BEGIN { printf "%.4f", w / n }')" \
       "$rout.se2.txt" "$rout.se3.txt" >> "$results"
   done
