@@ -31,7 +31,10 @@
 #                  estimate off, and threedro's vy_bias_prior 0, for a radar without that bias (the
 #                  default simulation); config: both keep their configuration's (the reference's
 #                  0.11 m/s prior and online estimate, data/config/boreas_rt.yaml's 0.11 m/s
-#                  prior), for a radar that has it (real, or simulated with --sensor_errors dataset)
+#                  prior), for a radar that has it (real, or simulated with --sensor_errors
+#                  dataset); prior: as config, but the reference's online estimate off (it takes
+#                  the lateral velocity of the axle frame its estimation: T_axle_radar describes,
+#                  Boreas-RT's 2 deg radar yaw, as zero: on a car without that yaw it walks away)
 #   WORK           keep threedro's runs and the evaluations here (default: a temporary folder)
 #   CACHED_ONLY=1  run no reference: a case without cached outputs gets a "not run" row
 #
@@ -87,7 +90,8 @@ for m in $modes; do
   [[ $m == gd || $m == d ]] || missing+=("REF_MODES: unknown mode '$m' (gd, d)")
 done
 [[ $seed_mode == auto || $seed_mode == off ]] || missing+=("REF_SEED: '$seed_mode' (auto, off)")
-[[ $lateral == zero || $lateral == config ]] || missing+=("LATERAL_BIAS: '$lateral' (zero, config)")
+[[ $lateral == zero || $lateral == config || $lateral == prior ]] ||
+  missing+=("LATERAL_BIAS: '$lateral' (zero, config, prior)")
 if ((${#missing[@]})); then
   printf 'compare_reference: %s\n' "${missing[@]}" >&2
   exit 2
@@ -149,6 +153,8 @@ c["data"]["data_path"] = sys.argv[2]
 c["log"].update(display=False, verbose=False, save_images=False)
 if sys.argv[4] == "zero":
     c["estimation"]["vy_bias_prior"] = 0.0
+    c["estimation"]["estimate_doppler_vy_bias"] = False
+elif sys.argv[4] == "prior":
     c["estimation"]["estimate_doppler_vy_bias"] = False
 # The reference sizes its Doppler arrays from doppler: max_range and fails on scans that end
 # before it: cap it at the scan's last bin, less the columns it drops for a negative
@@ -235,6 +241,7 @@ else
   cp "$root/data/config/boreas_rt.yaml" "$work/threedro.yaml"
   tnote="vy_bias_prior $(awk '$1 == "vy_bias_prior:" { print $2; exit }' "$work/threedro.yaml") m/s"
   rnote="its lateral Doppler bias prior and online estimate on"
+  [[ $lateral == prior ]] && rnote="its lateral Doppler bias prior on, online estimate off"
 fi
 case_no=0
 for seq in "$@"; do

@@ -217,7 +217,7 @@ TEST_F(CompareReference, HarnessSaysWhatIsMissing) {
   EXPECT_NE(r.err.find("nothing/radar not found"), std::string::npos) << r.err;
   r = testing::RunShell("env -u DRO_SRC LATERAL_BIAS=both " + script + Q(tmp.path()), tmp.path());
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("LATERAL_BIAS: 'both' (zero, config)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("LATERAL_BIAS: 'both' (zero, config, prior)"), std::string::npos) << r.err;
   fs::create_directories(tmp.path() / "not_dro");
   r = testing::RunShell("DRO_SRC=" + Q(tmp.path() / "not_dro") + " " + script + Q(tmp.path()),
                         tmp.path());
