@@ -19,6 +19,20 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
   if (config.power < 1 || config.power > 4) {
     throw std::invalid_argument("DopplerFactor: power must be in 1..4");
   }
+  const int knots = config.range_upsampling;
+  if (knots < 1 || knots > 8) {
+    throw std::invalid_argument("DopplerFactor: range_upsampling must be in 1..8");
+  }
+  if (knots > 1 && config.interpolation != RangeInterpolation::kLinear) {
+    throw std::invalid_argument("DopplerFactor: range_upsampling applies to linear interpolation");
+  }
+  for (int r = 0; r < knots; ++r) {
+    const double t = static_cast<double>(r) / knots, t2 = t * t, t3 = t2 * t;
+    knot_weights_[r][0] = -0.5 * t3 + t2 - 0.5 * t;
+    knot_weights_[r][1] = 1.5 * t3 - 2.5 * t2 + 1.0;
+    knot_weights_[r][2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
+    knot_weights_[r][3] = 0.5 * t3 - 0.5 * t2;
+  }
   const int rows = static_cast<int>(scan.down.rows());
   num_cols_ = static_cast<int>(scan.down.cols());
   up_ = scan.up.data();
@@ -36,7 +50,7 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
       std::min(scan.bin_end - margin,
                static_cast<int>(std::floor((config.max_range_m - scan.range_offset_m) / res)) + 1);
   // b_down - b_up = 2 beta (cos a vx + sin a vy) / res (docs/conventions.md).
-  const double k = 2.0 * scan.beta_s / res;
+  const double k = 2.0 * scan.beta_s / res * knots;
   const int begin = std::max(b_lo, 0), end = std::min(b_hi, num_cols_);
   // A row's pixels are collected into scratch first and appended in one go: pushing them one at
   // a time would be most of the set-up.
@@ -59,8 +73,11 @@ DopplerFactor::DopplerFactor(const core::PreprocessedScan& scan, const DopplerFa
     ForEachMarkedInSpans(
         scan.down_spans, i, d, begin, end, NonZeroMask8, [](float x) { return x != 0.0f; },
         [&](int b) { row_bins[static_cast<size_t>(n++)] = b; });
-    bins_.insert(bins_.end(), row_bins.begin(), row_bins.begin() + n);
     const size_t w0 = weights_.size();
+    bins_.insert(bins_.end(), row_bins.begin(), row_bins.begin() + n);
+    if (knots > 1) {
+      for (size_t q = w0; q < bins_.size(); ++q) bins_[q] *= knots;
+    }
     weights_.resize(w0 + static_cast<size_t>(n));
     // x^power by multiplication (libm pow would be a fifth of the set-up), ((x x) x) ..., with
     // the power a constant in each loop.
@@ -199,6 +216,22 @@ void DopplerFactor::LinearRowPoly(const Row& row, int n, double c[5]) const {
   const int count = row.pixel_end - row.pixel_begin;
   const int* b = bins_.data() + row.pixel_begin;
   const double* w = weights_.data() + row.pixel_begin;
+  const int knots = config_.range_upsampling;
+  if (knots > 1) {
+    // The knot j = q * knots + r lies r / knots of the way from up[q] to up[q + 1] on the
+    // Catmull-Rom curve through up[q - 1 .. q + 2] (0 outside the image).
+    const double(*kw)[4] = knot_weights_;
+    auto at = [up, cols](int q) { return (q >= 0 && q < cols) ? static_cast<double>(up[q]) : 0.0; };
+    auto knot = [kw, knots, at](int j) {
+      const int q = j >= 0 ? j / knots : -((knots - 1 - j) / knots);
+      const int r = j - q * knots;
+      if (r == 0) return at(q);
+      const double* cw = kw[r];
+      return cw[0] * at(q - 1) + cw[1] * at(q) + cw[2] * at(q + 1) + cw[3] * at(q + 2);
+    };
+    RowPolynomialOfPower(config_.power, b, w, count, n, knot, c);
+    return;
+  }
   if (count > 0 && b[0] + n >= 0 && b[count - 1] + n + 1 < cols) {  // bins ascend in a row
     RowPolynomialOfPower(
         config_.power, b, w, count, n, [up](int j) { return static_cast<double>(up[j]); }, c);

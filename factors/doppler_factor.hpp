@@ -11,6 +11,9 @@
 // at rest, where all shifts are whole (zero), linear returns exactly 0 on the real stationary
 // Boreas-RT frame while cubic returns |v| = 0.21 m/s (weak lateral observability), and
 // zero-speed detection (gyro bias) relies on the former. See docs/preprocessing.md.
+// Between the two: linear interpolation between knots of the up image's Catmull-Rom curve spaced
+// 1/N bin apart (range_upsampling N). The rows still peak at whole knots, so a stationary scan
+// still reads exactly 0, while the speed held at 0 shrinks from one bin of shift to 1/N.
 // The shift is the same for every pixel of a row, so the row's sum and its derivative in the
 // fractional shift are computed in doubles and the scalar type T (double or ceres::Jet) only
 // enters once per row through the chain rule: an evaluation is O(pixels), whatever T is.
@@ -37,6 +40,9 @@ enum class RangeInterpolation { kCubic, kLinear };
 struct DopplerFactorConfig {
   int power = 3;  // exponent of the per-pixel product, 1..4 (DRO: 3)
   RangeInterpolation interpolation = RangeInterpolation::kLinear;
+  // Knots per bin of the linear interpolation, 1..8 (1: the up image's samples, as the DRO
+  // reference; more: points of its Catmull-Rom curve in between). Linear interpolation only.
+  int range_upsampling = 1;
   // Range of the down-image pixels used (also bounded by the preprocessed window).
   double min_range_m = 4.0;
   double max_range_m = 200.0;
@@ -80,7 +86,7 @@ class DopplerFactor {
     double c[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // coefficient of f^k
   };
   struct Row {
-    double gx, gy;        // shift_bins = gx * vx + gy * vy
+    double gx, gy;        // shift in knots (bins * range_upsampling) = gx * vx + gy * vy
     int pixel_begin = 0;  // into bins_ / weights_
     int pixel_end = 0;
     int image_row = 0;
@@ -97,9 +103,11 @@ class DopplerFactor {
   // Mutable: Score caches the rows' polynomials (one factor must not be scored from two threads at
   // once; the objective scores it on its calling thread only).
   mutable std::vector<Row> rows_;
-  std::vector<int> bins_;        // bin of each used down-image pixel
+  std::vector<int> bins_;        // knot of each used down-image pixel (bin * range_upsampling)
   std::vector<double> weights_;  // psi^power of each pixel
   const float* up_ = nullptr;    // the scan's up image (row-major, num_cols_ per row), a view
+  // Catmull-Rom weights of up[q - 1 .. q + 2] at the knot q + r / range_upsampling, per r.
+  double knot_weights_[8][4] = {};
 };
 
 template <typename T>
@@ -112,7 +120,7 @@ T DopplerFactor::Score(const T* v_mps) const {
   }
   T score = T(0.0);
   for (Row& row : rows_) {
-    const T shift = row.gx * vx + row.gy * vy;  // bins
+    const T shift = row.gx * vx + row.gy * vy;  // knots
     // Sample up at b - shift = b + n + f with integer n and f in [0, 1).
     const double minus_shift = -ScalarPart(shift);
     const double n_d = floor(minus_shift);

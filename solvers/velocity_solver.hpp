@@ -17,8 +17,8 @@ struct VelocitySolverConfig {
   std::string method = "lbfgs";
   int max_iterations = 250;
   double first_step = 0.1;  // gradient ascent: initial step length (state units)
-  // lbfgs: relative cost change. 1e-5, not the reference's 1e-6: half the evaluations at the same
-  // accuracy over six simulated sequences (docs/performance.md, "Solver tolerance").
+  // lbfgs: relative cost change. 1e-5, not the reference's 1e-6: 29-43 % fewer evaluations, the
+  // same accuracy over six simulated sequences (docs/performance.md, "Solver tolerance").
   double function_tolerance = 1e-5;
   double ascent_function_tolerance = 1e-6;  // gradient ascent: the reference's cost_tol
   double parameter_tolerance = 1e-5;        // gradient ascent: stop when the step falls below this

@@ -148,7 +148,7 @@ PipelineBenchmarkResult RunPipelineBenchmark(const core::Sequence& seq,
     integ[k] = m > 0 ? integrate_s / m : 0.0;
     const double dec = r.index < decode_s.size() ? decode_s[r.index] : 0.0;
     total[k] = dec + pre[k] + setup[k] + solve[k] + map[k] + integ[k];
-    ScanTiming st;
+    ScanStageTimes st;
     st.index = r.index;
     st.decode_ms = 1e3 * dec;
     st.preprocess_ms = 1e3 * pre[k];
@@ -255,7 +255,7 @@ std::string PipelineBenchmarkScansCsv(const PipelineBenchmarkResult& r) {
   o << std::fixed << std::setprecision(3);
   o << "scan,decode_ms,preprocess_ms,setup_ms,solve_ms,map_ms,total_ms,iterations,evaluations,"
        "degraded,zero_init\n";
-  for (const ScanTiming& s : r.scans) {
+  for (const ScanStageTimes& s : r.scans) {
     o << s.index << ',' << s.decode_ms << ',' << s.preprocess_ms << ',' << s.setup_ms << ','
       << s.solve_ms << ',' << s.map_ms << ',' << s.total_ms << ',' << s.iterations << ','
       << s.evaluations << ',' << (s.degraded ? 1 : 0) << ',' << (s.zero_init ? 1 : 0) << '\n';

@@ -42,7 +42,7 @@ struct StageTiming {
 };
 
 // One scan's stage times, in milliseconds (the columns of PipelineBenchmarkScansCsv).
-struct ScanTiming {
+struct ScanStageTimes {
   size_t index = 0;  // in the sequence
   double decode_ms = 0.0, preprocess_ms = 0.0, setup_ms = 0.0, solve_ms = 0.0, map_ms = 0.0;
   double total_ms = 0.0;  // the sum of the above and the amortised integration
@@ -61,8 +61,8 @@ struct PipelineBenchmarkResult {
   int threads = 1;
   // decode, preprocess, setup, solve, map, integrate, total (the sum per scan).
   std::vector<StageTiming> stages;
-  std::vector<ScanTiming> scans;  // in scan order, for finding the slow ones
-  double wall_s = 0.0;            // whole loop incl. integration
+  std::vector<ScanStageTimes> scans;  // in scan order, for finding the slow ones
+  double wall_s = 0.0;                // whole loop incl. integration
   double scans_per_second = 0.0;
   double iterations_mean = 0.0;
   double iterations_median = 0.0;

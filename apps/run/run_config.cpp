@@ -244,6 +244,8 @@ void Schema(V& v, RunConfig* c, ReferenceSwitches* sw) {
   v.Field("doppler.max_range", &d.preprocess.max_range_m, ck::Positive(), "m");
   v.Field("doppler.edge_margin", &d.doppler.edge_margin_m, ck::NonNegative(),
           "m; the Doppler factor's pixels stay this far inside the window");
+  v.Field("doppler.range_upsampling", &d.doppler.range_upsampling, ck::IntInRange(1, 8),
+          "knots per range bin of the Doppler factor's linear interpolation");
 
   // direct:
   v.Field("direct.min_range", &d.direct.min_range_m, ck::NonNegative(), "m");

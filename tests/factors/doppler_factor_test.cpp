@@ -29,7 +29,7 @@ core::PreprocessedScan SyntheticPreprocessed(const Eigen::Vector2d& v, bool firs
 // The score written out pixel by pixel, with the interpolation spelled out as the Catmull-Rom
 // basis (or linear weights), independent of the factor's per-row evaluation.
 double BruteForceScore(const core::PreprocessedScan& s, const Eigen::Vector2d& v, int power,
-                       RangeInterpolation interpolation) {
+                       RangeInterpolation interpolation, int knots_per_bin = 1) {
   const double k = 2.0 * s.beta_s / s.resolution_m;
   const int margin =
       static_cast<int>(std::ceil(DopplerFactorConfig().edge_margin_m / s.resolution_m));
@@ -46,11 +46,21 @@ double BruteForceScore(const core::PreprocessedScan& s, const Eigen::Vector2d& v
       const int j = static_cast<int>(std::floor(x));
       const double f = x - j;
       auto up = [&](int c) { return (c >= 0 && c < s.up.cols()) ? double(s.up(i, c)) : 0.0; };
+      auto catmull_rom = [&](int c, double t) {
+        const double t2 = t * t, t3 = t2 * t;
+        return up(c - 1) * (-0.5 * t3 + t2 - 0.5 * t) + up(c) * (1.5 * t3 - 2.5 * t2 + 1.0) +
+               up(c + 1) * (-1.5 * t3 + 2.0 * t2 + 0.5 * t) + up(c + 2) * (0.5 * t3 - 0.5 * t2);
+      };
       double m = (1.0 - f) * up(j) + f * up(j + 1);
-      if (interpolation == RangeInterpolation::kCubic) {
-        const double f2 = f * f, f3 = f2 * f;
-        m = up(j - 1) * (-0.5 * f3 + f2 - 0.5 * f) + up(j) * (1.5 * f3 - 2.5 * f2 + 1.0) +
-            up(j + 1) * (-1.5 * f3 + 2.0 * f2 + 0.5 * f) + up(j + 2) * (0.5 * f3 - 0.5 * f2);
+      if (interpolation == RangeInterpolation::kCubic) m = catmull_rom(j, f);
+      if (knots_per_bin > 1) {  // linear between points of the curve 1 / knots_per_bin apart
+        const double xk = x * knots_per_bin;
+        const double jk = std::floor(xk), fk = xk - jk;
+        auto knot = [&](double k) {
+          const double q = std::floor(k / knots_per_bin);
+          return catmull_rom(static_cast<int>(q), k / knots_per_bin - q);
+        };
+        m = (1.0 - fk) * knot(jk) + fk * knot(jk + 1);
       }
       score += std::pow(psi * m, power);
     }
@@ -72,6 +82,18 @@ TEST(DopplerFactor, ScoreMatchesBruteForce) {
         const double expected = BruteForceScore(s, v, power, interp);
         EXPECT_NEAR(f.Score(v), expected, 1e-9 * std::max(1.0, std::abs(expected)))
             << "power " << power << " v " << v.transpose();
+      }
+    }
+    for (int knots : {2, 3, 4}) {
+      DopplerFactorConfig c;
+      c.power = power;
+      c.range_upsampling = knots;
+      const DopplerFactor f(s, c);
+      for (const Eigen::Vector2d& v : {Eigen::Vector2d(0, 0), Eigen::Vector2d(6.0, 1.0),
+                                       Eigen::Vector2d(-3.3, 2.7), Eigen::Vector2d(0.31, -0.12)}) {
+        const double expected = BruteForceScore(s, v, power, RangeInterpolation::kLinear, knots);
+        EXPECT_NEAR(f.Score(v), expected, 1e-9 * std::max(1.0, std::abs(expected)))
+            << "power " << power << " knots " << knots << " v " << v.transpose();
       }
     }
   }
@@ -155,9 +177,10 @@ TEST(DopplerFactor, Avx2AndBaselineRowPolynomialsGiveTheSameBits) {
 // Required for every factor: the autodiff gradient equals central differences.
 TEST(DopplerFactor, AutodiffGradientMatchesCentralDifferences) {
   const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d(8.0, -0.7));
-  for (RangeInterpolation interp : {RangeInterpolation::kCubic, RangeInterpolation::kLinear}) {
-    DopplerFactorConfig config;
-    config.interpolation = interp;
+  DopplerFactorConfig cubic, linear, upsampled;
+  cubic.interpolation = RangeInterpolation::kCubic;
+  upsampled.range_upsampling = 4;
+  for (const DopplerFactorConfig& config : {cubic, linear, upsampled}) {
     const DopplerFactor f(s, config);
     std::unique_ptr<ceres::FirstOrderFunction> fn(MakeDopplerFirstOrderFunction(&f, 0.5));
     ASSERT_EQ(fn->NumParameters(), 2);
@@ -290,6 +313,41 @@ TEST(DopplerFactor, LinearInterpolationHoldsASubBinSpeedAtZero) {
   DopplerFactorConfig cubic;
   cubic.interpolation = RangeInterpolation::kCubic;
   EXPECT_NEAR(best_vx(DopplerFactor(s, cubic)), 0.25, 0.05);
+  DopplerFactorConfig upsampled;
+  upsampled.range_upsampling = 4;
+  EXPECT_NEAR(best_vx(DopplerFactor(s, upsampled)), 0.25, 0.05);
+}
+
+// With knots between the bins the rows still peak at whole knots, and at rest every row's shift
+// is a whole knot: a stationary scan's score peaks at exactly 0, as with plain linear
+// interpolation (the gyro-bias estimate's stationary test relies on it), which Catmull-Rom does
+// not guarantee.
+TEST(DopplerFactor, UpsampledLinearInterpolationKeepsRestAtExactlyZero) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d::Zero(), false, 3);
+  DopplerFactorConfig upsampled;
+  upsampled.range_upsampling = 4;
+  const DopplerFactor f(s, upsampled);
+  const double at_rest = f.Score(Eigen::Vector2d::Zero());
+  const double k = 2.0 * s.beta_s / s.resolution_m * 4;  // knots of shift per m/s
+  for (double dv : {0.02 / k, 0.1 / k, 0.5 / k}) {
+    for (const Eigen::Vector2d& d : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0),
+                                     Eigen::Vector2d(0, 1), Eigen::Vector2d(0.6, -0.8)}) {
+      EXPECT_LT(f.Score(dv * d), at_rest) << dv * d.transpose();
+    }
+  }
+}
+
+TEST(DopplerFactor, RejectsBadRangeUpsampling) {
+  const core::PreprocessedScan s = SyntheticPreprocessed(Eigen::Vector2d::Zero());
+  for (int knots : {0, 9}) {
+    DopplerFactorConfig c;
+    c.range_upsampling = knots;
+    EXPECT_THROW(DopplerFactor f(s, c), std::invalid_argument) << knots;
+  }
+  DopplerFactorConfig cubic;
+  cubic.interpolation = RangeInterpolation::kCubic;
+  cubic.range_upsampling = 2;
+  EXPECT_THROW(DopplerFactor f(s, cubic), std::invalid_argument);
 }
 
 TEST(DopplerFactor, RejectsScansWithoutChirps) {

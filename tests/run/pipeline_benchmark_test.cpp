@@ -115,7 +115,7 @@ TEST_F(PipelineBenchmarkTest, ScanRowsAddUpToTheStages) {
   std::vector<double> totals;
   double map_sum_ms = 0.0;
   for (size_t k = 0; k < r.scans.size(); ++k) {
-    const apps::ScanTiming& s = r.scans[k];
+    const apps::ScanStageTimes& s = r.scans[k];
     EXPECT_EQ(s.index, k);
     const double sum = s.decode_ms + s.preprocess_ms + s.setup_ms + s.solve_ms + s.map_ms +
                        r.Stage("integrate")->mean_ms;
