@@ -61,6 +61,8 @@ TEST(RunConfig, ValuesOutOfRangeAndInconsistentPairsAreErrors) {
   EXPECT_NE(err("doppler:\n  min_range: 10\n  max_range: 10\n").find("must be below"),
             std::string::npos);
   EXPECT_NE(err("direct:\n  max_range: 200\n").find("max_local_map_range"), std::string::npos);
+  EXPECT_NE(err("doppler:\n  range_upsampling: 9\n").find("v.yaml:2: doppler: range_upsampling"),
+            std::string::npos);
   EXPECT_NE(err("kappa: 0.7\n").find("kappa: must lie in [-0.5, 0.5]"), std::string::npos);
   EXPECT_NE(err("vz_model: tilted\n").find("tilted"), std::string::npos);
   EXPECT_NE(err("vz_regression_weights: [1, 2]\n").find("list of 4 numbers"), std::string::npos);
@@ -178,6 +180,11 @@ TEST(RunConfig, LayersMergeKeyByKey) {
   EXPECT_EQ(e.sources.at("estimation.vy_bias_prior").Describe(), later + ":2");
   EXPECT_EQ(e.sources.at("kappa").Describe(), kappa + ":2");
   EXPECT_EQ(e.sources.count("direct.loss"), 0u) << "a default has no source";
+  EXPECT_EQ(e.config.dro.doppler.range_upsampling, 1);
+  const std::string knots =
+      testing::WriteTempFile(d, "knots.yaml", "doppler:\n  range_upsampling: 4\n");
+  EXPECT_EQ(LoadRunConfig({Config("boreas_rt.yaml"), knots}).config.dro.doppler.range_upsampling,
+            4);
 }
 
 TEST(RunConfig, FlagsAreTheLastLayerAndAreChecked) {
