@@ -54,8 +54,8 @@ printf 'estimation:\n  vy_bias_prior: 0.11\n' > "$work/vy_on.yaml"
 printf 'estimation:\n  gyro_bias_estimation: false\n' > "$work/gyro_off.yaml"
 # The range-scale correction: the bin size (and offset) the error implies.
 printf 'radar:\n  range_resolution: %s\n  range_offset: %s\n' \
-  "$(awk 'BEGIN { printf "%.9f", 0.04381 * 1.0003 }')" \
-  "$(awk 'BEGIN { printf "%.9f", -0.31 * 1.0003 }')" > "$work/range_on.yaml"
+  "$(awk 'BEGIN { printf "%.9f", 0.04381 / 1.0003 }')" \
+  "$(awk 'BEGIN { printf "%.9f", -0.31 / 1.0003 }')" > "$work/range_on.yaml"
 
 # case | simulated sequence | extra config files | error | correction
 cases=(
@@ -65,7 +65,7 @@ cases=(
   "vy_off|vy_bias||lateral Doppler bias 0.11 m/s|off: vy_bias_prior 0"
   "vy_on|vy_bias|vy_on.yaml|lateral Doppler bias 0.11 m/s|on: vy_bias_prior 0.11"
   "range_off|range_scale||range scale +3e-4|off: range_resolution 0.04381"
-  "range_on|range_scale|range_on.yaml|range scale +3e-4|on: range_resolution x 1.0003"
+  "range_on|range_scale|range_on.yaml|range scale +3e-4|on: range_resolution and range_offset / 1.0003"
   "time|time_offset||radar clock +1 ms|(no key)"
   "yaw|mount_yaw||mount yaw 0.1 deg|(no key)"
   "gyro_off|gyro_bias|gyro_off.yaml|gyro bias 1 deg/h per axis|off: gyro_bias_estimation false"
